@@ -1,0 +1,13 @@
+# Engine modules. Each folder is one module and one static library; its public headers sit
+# in the folder and are included as "deixis/<module>/<file>.hpp" through the include/ shim.
+add_subdirectory(core)
+add_subdirectory(ecs)
+add_subdirectory(anim)
+add_subdirectory(asset)
+add_subdirectory(plugin)
+foreach(optional_module gesture render)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${optional_module}/CMakeLists.txt)
+    add_subdirectory(${optional_module})
+  endif()
+endforeach()
+add_subdirectory(app)

@@ -1,0 +1,12 @@
+# The `deixis` executable. Every file in commands/ adds one subcommand.
+file(GLOB DEIXIS_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+add_executable(deixis main.cpp ${DEIXIS_COMMAND_SOURCES})
+target_compile_definitions(deixis PRIVATE DEIXIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                          DEIXIS_VERSION="${PROJECT_VERSION}")
+target_link_libraries(deixis PRIVATE deixis_core deixis_anim deixis_asset deixis_plugin_host
+                                     CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+foreach(optional_lib deixis_gesture deixis_render)
+  if(TARGET ${optional_lib})
+    target_link_libraries(deixis PRIVATE ${optional_lib})
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+#include "deixis/core/error.hpp"

@@ -1,0 +1,225 @@
+/* Deixis plugin ABI. This is the only header a plugin includes from the host.
+ *
+ * Negotiation (after OpenXR's loader and Godot's GDExtension):
+ *   1. The host dlopen()s the library with RTLD_NOW | RTLD_LOCAL and looks up the single
+ *      entry point DX_PLUGIN_ENTRY_NAME ("dx_plugin_negotiate").
+ *   2. It calls it with a dx_negotiate_request (the ABI versions the host speaks, and
+ *      get_proc for host functions by name) and a dx_plugin_info to fill in.
+ *   3. The plugin checks the versions, fills dx_plugin_info (name, version, kind, the ABI
+ *      version it chose, and its function tables) and returns DX_OK.
+ *   4. The host calls info.init(host, &state). Animation plugins register their operations
+ *      there through the host function "dx_register_operation".
+ *   5. At unload the host calls info.shutdown(state), then dlclose().
+ *
+ * Rules: every struct starts with struct_size (set by whoever fills it, so either side can
+ * detect an older or newer layout); only plain data and opaque handles cross the boundary;
+ * whoever allocates memory frees it (the host passes caller-owned buffers in, the plugin
+ * never hands out memory the host must free). Strings are UTF-8, NUL-terminated, and stay
+ * valid only for the call unless stated otherwise. Plugins must not throw across the ABI.
+ */
+#ifndef DEIXIS_PLUGIN_H
+#define DEIXIS_PLUGIN_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define DX_ABI_VERSION 1u
+#define DX_PLUGIN_ENTRY_NAME "dx_plugin_negotiate"
+
+#if defined(_WIN32)
+#define DX_PLUGIN_EXPORT __declspec(dllexport)
+#else
+#define DX_PLUGIN_EXPORT __attribute__((visibility("default")))
+#endif
+
+typedef enum dx_result {
+  DX_OK = 0,
+  DX_ERROR = 1,            /* generic failure; see the message passed back */
+  DX_ABI_MISMATCH = 2,     /* no ABI version in common */
+  DX_INVALID_ARGUMENT = 3, /* a struct_size too small, a null pointer, a bad value */
+  DX_NOT_FOUND = 4,        /* a name that is not registered */
+  DX_ALREADY_EXISTS = 5,   /* a name registered twice */
+  DX_BUFFER_TOO_SMALL = 6, /* a caller-owned output buffer cannot hold the result */
+  DX_DEVICE_LOST = 7       /* the device was unplugged or stopped answering */
+} dx_result;
+
+typedef enum dx_plugin_kind {
+  DX_PLUGIN_KIND_DEVICE = 1,
+  DX_PLUGIN_KIND_ANIMATION = 2
+} dx_plugin_kind;
+
+typedef enum dx_log_level { DX_LOG_DEBUG = 0, DX_LOG_INFO = 1, DX_LOG_WARN = 2, DX_LOG_ERROR = 3 } dx_log_level;
+
+/* Opaque handles. */
+typedef struct dx_host_t* dx_host;         /* the host's context, passed back to host functions */
+typedef struct dx_device_t* dx_device;     /* an open device, owned by the device plugin */
+
+typedef void (*dx_void_fn)(void);
+/* Looks up a host function by name; NULL when the host has none of that name. */
+typedef dx_void_fn (*dx_get_host_proc_fn)(const char* name);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Host functions, looked up through dx_get_host_proc_fn. Each name below is stable.        */
+
+/* "dx_log" */
+typedef void (*dx_log_fn)(dx_host host, dx_log_level level, const char* message);
+
+/* An operation: a named function on plain-data argument and result structs. The structs of
+ * each operation name are defined below (ops section); both start with struct_size.
+ * `error` is a caller-owned buffer of error_capacity bytes for a one-line reason. */
+typedef dx_result (*dx_operation_fn)(void* user_data, const void* args, void* results,
+                                     char* error, size_t error_capacity);
+
+typedef struct dx_operation_desc {
+  uint32_t struct_size;
+  const char* name;         /* e.g. "ik.arm"; copied by the host */
+  uint32_t version;         /* version of this operation's args/results layout */
+  dx_operation_fn invoke;
+  void* user_data;          /* passed back to invoke; owned by the plugin */
+} dx_operation_desc;
+
+/* "dx_register_operation": DX_ALREADY_EXISTS when another plugin registered the name. */
+typedef dx_result (*dx_register_operation_fn)(dx_host host, const dx_operation_desc* desc);
+/* "dx_find_operation": fills *out (struct_size set by the caller) or returns DX_NOT_FOUND.
+ * Lets one plugin use another's operation, e.g. blend.inverse calling ik.arm. */
+typedef dx_result (*dx_find_operation_fn)(dx_host host, const char* name, dx_operation_desc* out);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Device plugins (after Monado's xrt_device and VRPN): a device delivers timestamped samples */
+/* on typed channels.                                                                        */
+
+typedef enum dx_channel_type {
+  DX_CHANNEL_ORIENTATION = 1, /* unit quaternion x, y, z, w in the sensor's frame convention */
+  DX_CHANNEL_ANALOG = 2,      /* a vector of floats, e.g. glove flexion in [0, 1] */
+  DX_CHANNEL_BUTTON = 3       /* command events: code + pressed */
+} dx_channel_type;
+
+typedef enum dx_device_status {
+  DX_DEVICE_CLOSED = 0,
+  DX_DEVICE_CONNECTING = 1, /* reset / sync in progress */
+  DX_DEVICE_STREAMING = 2,
+  DX_DEVICE_STALLED = 3,    /* the watchdog saw no valid sample for too long */
+  DX_DEVICE_FAILED = 4      /* unplugged or unrecoverable; see the reason */
+} dx_device_status;
+
+#define DX_NAME_CAPACITY 64
+#define DX_ANALOG_CAPACITY 32
+
+typedef struct dx_channel_info {
+  uint32_t struct_size;
+  uint32_t index;
+  dx_channel_type type;
+  uint32_t analog_count;          /* DX_CHANNEL_ANALOG: values per sample */
+  char name[DX_NAME_CAPACITY];    /* e.g. "spine", "head", "right_upper_arm", "glove" */
+  char frame[DX_NAME_CAPACITY];   /* orientation frame convention, e.g. "ned", "enu", "y_up" */
+  float rate_hz;                  /* nominal sample rate */
+} dx_channel_info;
+
+typedef struct dx_sample {
+  uint32_t struct_size;
+  uint32_t channel;
+  dx_channel_type type;
+  uint64_t timestamp_ns;          /* monotonic, host clock domain */
+  union {
+    float orientation[4];         /* x, y, z, w */
+    struct { uint32_t count; float values[DX_ANALOG_CAPACITY]; } analog;
+    struct { uint32_t code; uint32_t pressed; } button;
+  } data;
+} dx_sample;
+
+typedef struct dx_device_api {
+  uint32_t struct_size;
+  /* Opens a device from a config string (e.g. "port=/dev/ttyUSB0 baud=115200"). On failure
+   * writes the reason into error. */
+  dx_result (*open)(void* plugin_state, const char* config, dx_device* out_device,
+                    char* error, size_t error_capacity);
+  void (*close)(dx_device device);
+  dx_device_status (*status)(dx_device device, char* reason, size_t reason_capacity);
+  uint32_t (*channel_count)(dx_device device);
+  dx_result (*channel_info)(dx_device device, uint32_t index, dx_channel_info* out);
+  /* Drains pending samples into the caller's array; never blocks longer than timeout_ms. */
+  dx_result (*read)(dx_device device, dx_sample* out_samples, uint32_t capacity,
+                    uint32_t* out_count, uint32_t timeout_ms);
+} dx_device_api;
+
+/* ---------------------------------------------------------------------------------------- */
+/* Negotiation.                                                                              */
+
+typedef struct dx_negotiate_request {
+  uint32_t struct_size;
+  uint32_t min_abi_version;       /* the host speaks [min, max] */
+  uint32_t max_abi_version;
+  dx_get_host_proc_fn get_host_proc;
+} dx_negotiate_request;
+
+typedef struct dx_host_info {
+  uint32_t struct_size;
+  uint32_t abi_version;           /* the version agreed in negotiation */
+  dx_host host;
+  dx_get_host_proc_fn get_host_proc;
+} dx_host_info;
+
+typedef struct dx_plugin_info {
+  uint32_t struct_size;           /* set by the host to the size it allocated */
+  uint32_t abi_version;           /* set by the plugin: the version it chose */
+  dx_plugin_kind kind;
+  const char* name;               /* static strings owned by the plugin */
+  const char* version;
+  /* Creates the plugin's state. On failure writes a reason into error. */
+  dx_result (*init)(const dx_host_info* host, void** out_state, char* error, size_t error_capacity);
+  void (*shutdown)(void* state);
+  const dx_device_api* device;    /* DX_PLUGIN_KIND_DEVICE only, else NULL */
+} dx_plugin_info;
+
+typedef dx_result (*dx_plugin_negotiate_fn)(const dx_negotiate_request* request, dx_plugin_info* out_info);
+
+/* Every plugin defines exactly this function:
+ *   DX_PLUGIN_EXPORT dx_result dx_plugin_negotiate(const dx_negotiate_request*, dx_plugin_info*);
+ */
+
+/* ---------------------------------------------------------------------------------------- */
+/* Operations: argument and result structs per operation name.                               */
+/* Shared plain-data views. Quaternions are x, y, z, w; vectors x, y, z; metres unless noted. */
+
+typedef struct dx_vec3 { float x, y, z; } dx_vec3;
+typedef struct dx_quat { float x, y, z, w; } dx_quat;
+
+/* A skeleton: joint_count joints, parents first (parents[i] < i, -1 for roots). */
+typedef struct dx_skeleton_view {
+  uint32_t joint_count;
+  const int32_t* parents;
+  const dx_vec3* rest_translations;
+  const dx_quat* rest_rotations;
+  const dx_vec3* rest_scales;     /* may be NULL for unit scale */
+  const char* const* joint_names;
+} dx_skeleton_view;
+
+/* A motion: frame_count frames of joint_count local rotations (frame-major) plus a root
+ * translation per frame. */
+typedef struct dx_motion_view {
+  uint32_t frame_count;
+  uint32_t joint_count;
+  float frame_rate;
+  const dx_vec3* root_translations;
+  const dx_quat* rotations;
+} dx_motion_view;
+
+/* A caller-owned output motion buffer; capacities in elements. */
+typedef struct dx_motion_buffer {
+  uint32_t frame_capacity;
+  uint32_t joint_count;
+  dx_vec3* root_translations;
+  dx_quat* rotations;
+  uint32_t frame_count;           /* written by the operation */
+  float frame_rate;               /* written by the operation */
+} dx_motion_buffer;
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* DEIXIS_PLUGIN_H */

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# One-step set-up for a fresh Debian 12 machine, used by the README's two commands and by CI.
+#   tools/bootstrap.sh demo   install what is missing, build, run the main job on the default content
+#   tools/bootstrap.sh test   install what is missing, build, run every test (plus the ASan/UBSan build)
+# Idempotent: packages already present are skipped and a second run only rebuilds what changed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
+  libglfw3-dev libglm-dev libtinygltf-dev libstb-dev libimgui-dev libhidapi-dev libserialport-dev
+  nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libsqlite3-dev libeigen3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  xvfb xauth assimp-testmodels
+)
+
+install_missing_packages() {
+  local missing=()
+  for package in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
+  done
+  if ((${#missing[@]})); then
+    echo "bootstrap: installing ${missing[*]}"
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+configure_and_build() {  # build-dir [cmake options...]
+  local dir=$1; shift
+  if [ ! -f "$dir/build.ninja" ]; then
+    cmake -S . -B "$dir" -G Ninja "$@"
+  fi
+  cmake --build "$dir" -j"$(nproc)"
+}
+
+# lavapipe, Mesa's CPU Vulkan driver, unless the user pinned another.
+export VK_DRIVER_FILES=${VK_DRIVER_FILES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}
+
+case "${1:-}" in
+  demo)
+    install_missing_packages
+    configure_and_build build -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    mkdir -p out
+    exec tools/demo.sh build/bin/deixis
+    ;;
+  test)
+    install_missing_packages
+    configure_and_build build -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    (cd build && ctest --output-on-failure -j"$(nproc)" --timeout 600)
+    # Sanitizer build of the same tests. Leak checking stays off: the Vulkan loader and
+    # Mesa keep process-lifetime allocations that LeakSanitizer would report.
+    configure_and_build build-asan -DCMAKE_BUILD_TYPE=Debug -DDEIXIS_SANITIZE=ON -DDEIXIS_BUILD_BENCHMARKS=OFF
+    (cd build-asan && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+       ctest --output-on-failure -j"$(nproc)" --timeout 900)
+    ;;
+  *)
+    echo "usage: tools/bootstrap.sh demo|test" >&2
+    exit 2
+    ;;
+esac
