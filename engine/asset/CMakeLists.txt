@@ -1,3 +1,6 @@
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(deixis_asset STATIC ${sources})
-target_link_libraries(deixis_asset PUBLIC deixis_anim nlohmann_json::nlohmann_json PRIVATE deixis_tinygltf)
+# libstb: the importer reads image sizes before decoding (stbi_info_from_memory); tinygltf links it too.
+find_library(DEIXIS_STB_LIBRARY NAMES stb REQUIRED)
+target_link_libraries(deixis_asset PUBLIC deixis_anim nlohmann_json::nlohmann_json
+                                   PRIVATE deixis_tinygltf ${DEIXIS_STB_LIBRARY})
