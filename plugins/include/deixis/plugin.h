@@ -218,6 +218,110 @@ typedef struct dx_motion_buffer {
   float frame_rate;               /* written by the operation */
 } dx_motion_buffer;
 
+/* "ik.arm" (plugins/ik, version 1): analytical 7-DoF arm IK with an explicit swivel angle
+ * (docs/ik.md). Returns new local rotations for the three arm joints; writes no pose. */
+typedef struct dx_ik_limits {
+  uint32_t struct_size;
+  uint32_t enabled;               /* 0: no limits */
+  float shoulder_swing_max_deg, shoulder_swing_forward_deg, shoulder_swing_up_deg;
+  float shoulder_twist_min_deg, shoulder_twist_max_deg;
+  float elbow_flexion_min_deg, elbow_flexion_max_deg;
+  float wrist_swing_max_deg, wrist_twist_min_deg, wrist_twist_max_deg;
+} dx_ik_limits;
+
+typedef struct dx_ik_arm_args {
+  uint32_t struct_size;
+  dx_skeleton_view skeleton;
+  int32_t shoulder, elbow, wrist; /* joint indices: upper arm, lower arm, hand */
+  const dx_quat* local_rotations; /* the reference pose, skeleton.joint_count entries */
+  dx_vec3 root_translation;
+  dx_vec3 goal_position;          /* wrist, model space */
+  dx_quat goal_rotation;          /* wrist model rotation */
+  uint32_t use_goal_rotation;     /* 0: keep the wrist's reference local rotation */
+  float swivel;                   /* radians */
+  uint32_t keep_reference_swivel; /* nonzero: the reference pose's swivel, `swivel` ignored */
+  const dx_ik_limits* limits;     /* NULL: the humanoid default table */
+} dx_ik_arm_args;
+
+#define DX_IK_REACHED 0u
+#define DX_IK_UNREACHABLE 1u      /* closest reachable posture returned */
+#define DX_IK_LIMITED 2u          /* no swivel satisfies every limit; least violation used */
+
+typedef struct dx_ik_arm_result {
+  uint32_t struct_size;
+  uint32_t status;                /* DX_IK_* */
+  dx_quat shoulder_rotation, elbow_rotation, wrist_rotation; /* new local rotations */
+  float position_error;           /* skeleton units */
+  float orientation_error_deg;
+  float swivel;                   /* used, radians */
+  float swivel_requested;
+  uint32_t swivel_adjusted;       /* nonzero: limits moved the swivel */
+  float elbow_flexion_deg;
+  float limit_violation_deg;
+} dx_ik_arm_result;
+
+/* "motion.mirror" (plugins/mirror, version 1): mirrors a motion to the other side
+ * (docs/mirroring.md). The output buffer must hold motion.frame_count frames of
+ * skeleton.joint_count joints (else DX_BUFFER_TOO_SMALL). */
+#define DX_MIRROR_AUTO 0u
+#define DX_MIRROR_SWAP 1u         /* swap left/right, negate quaternion x and w */
+#define DX_MIRROR_REST_DELTA 2u   /* mirror model-space offsets from the rest pose */
+
+typedef struct dx_mirror_args {
+  uint32_t struct_size;
+  dx_skeleton_view skeleton;
+  dx_motion_view motion;
+  uint32_t method;                /* DX_MIRROR_* */
+  uint32_t allow_asymmetric_rest; /* nonzero: mirror even when rest positions are not mirrored */
+} dx_mirror_args;
+
+typedef struct dx_mirror_result {
+  uint32_t struct_size;
+  dx_motion_buffer* out;          /* caller-owned */
+  uint32_t method_used;           /* DX_MIRROR_SWAP or DX_MIRROR_REST_DELTA */
+  uint32_t pair_count;            /* left/right joint pairs found */
+} dx_mirror_result;
+
+/* "blend.inverse" (plugins/inverse_blending, version 1): inverse blending of a pointing
+ * gesture cluster towards a target (docs/inverse_blending.md). The examples are time-aligned
+ * (equal frame counts, one stroke frame); the result is the synthesized motion, corrected by
+ * IK at the stroke and faded, plus the weights and errors. Skeleton units throughout. */
+#define DX_BLEND_OK 0u
+#define DX_BLEND_UNREACHABLE 1u
+#define DX_BLEND_INSUFFICIENT_EXAMPLES 2u
+
+typedef struct dx_blend_inverse_args {
+  uint32_t struct_size;
+  dx_skeleton_view skeleton;
+  uint32_t example_count;
+  const dx_motion_view* examples;
+  uint32_t stroke_frame;
+  int32_t clavicle, upper_arm, forearm, hand; /* joint indices; clavicle -1 when none */
+  int32_t pointer_base, pointer_tip;          /* index finger joints, -1: use the hand axis */
+  int32_t head;                               /* -1 when none */
+  dx_vec3 target;                 /* model space */
+  float units_per_metre;          /* 0: 1 (metres); 100 for centimetres */
+  float cone_half_angle_deg;      /* 0: 25 */
+  uint32_t origin;                /* 0: shoulder, 1: eyes (head) */
+  float tip_offset;               /* < 0: automatic (see docs) */
+  uint32_t max_iterations;        /* 0: 8 */
+} dx_blend_inverse_args;
+
+typedef struct dx_blend_inverse_results {
+  uint32_t struct_size;
+  dx_motion_buffer motion;        /* caller-owned, skeleton.joint_count joints */
+  float* weights;                 /* caller-owned, example_count entries, may be NULL */
+  uint32_t status;                /* DX_BLEND_* */
+  char reason[256];
+  uint32_t iterations;
+  uint32_t cone_widened;
+  float cone_half_angle_deg;
+  float blend_error_mm, blend_error_deg;
+  float final_error_mm, final_error_deg;
+  float max_correction_deg;
+  float solve_ms;
+} dx_blend_inverse_results;
+
 #ifdef __cplusplus
 } /* extern "C" */
 #endif
