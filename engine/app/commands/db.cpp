@@ -1,0 +1,196 @@
+// `deixis db import|list|remove`: the gesture database (docs/gestures.md).
+//   import --db FILE --cluster NAME [--arm right|left] [--gesture point] [--json] FILES...
+//       every glTF animation / BVH motion becomes one example on its own skeleton; stroke
+//       detection and time alignment run at import. A motion without a clear stroke is refused
+//       with the reason and the others still import; exit 1 when any was refused.
+//   list [--db FILE] [--json]: clusters with arm, skeleton, example count, and each example's
+//       stroke time and stroke wrist position.
+//   remove --db FILE --cluster NAME [--example NAME]
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "deixis/app/command.hpp"
+#include "deixis/gesture/database.hpp"
+#include "deixis/gesture/motion_file.hpp"
+
+namespace dx::app {
+namespace {
+
+constexpr const char* kDefaultDb = "content/gestures/default.db";
+
+struct DbOptions {
+  std::string db = kDefaultDb;
+  std::string cluster;
+  std::string example;
+  std::string arm = "right";
+  std::string gesture = "point";
+  std::vector<std::string> files;
+  bool json = false;
+};
+
+nlohmann::ordered_json vec_json(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+
+int run_import(const DbOptions& options) {
+  auto arm = parse_arm(options.arm);
+  if (!arm) {
+    print_error("--arm: " + arm.error().message);
+    return kExitUsage;
+  }
+  auto db = GestureDatabase::open(options.db, DbOpenMode::kCreate);
+  if (!db) {
+    print_error(db.error().message);
+    return kExitFailed;
+  }
+  nlohmann::ordered_json imported = nlohmann::ordered_json::array();
+  nlohmann::ordered_json refused = nlohmann::ordered_json::array();
+  auto refuse = [&](const std::string& file, const std::string& reason) {
+    print_error(reason);
+    refused.push_back({{"file", file}, {"reason", reason}});
+  };
+  for (const auto& file : options.files) {
+    auto motions = load_motions(file);
+    if (!motions) {
+      refuse(file, motions.error().message);
+      continue;
+    }
+    for (const auto& item : *motions) {
+      ExampleInput input;
+      input.cluster = options.cluster;
+      input.gesture = options.gesture;
+      input.arm = *arm;
+      input.name = item.name;
+      input.skeleton_name = item.skeleton_name;
+      input.skeleton = &item.skeleton;
+      input.motion = &item.motion;
+      auto added = db->add_example(input);
+      if (!added) {
+        refuse(file, fmt::format("{}: {}", file, added.error().message));
+        continue;
+      }
+      imported.push_back({{"name", added->name},
+                          {"file", file},
+                          {"stroke_time_s", added->stroke_time_s},
+                          {"stroke_wrist", vec_json(added->stroke.wrist_position)}});
+      if (!options.json)
+        std::printf("imported %s: stroke at %.3f s of %.3f s\n", added->name.c_str(), added->stroke_time_s,
+                    added->duration_s);
+    }
+  }
+  if (options.json) {
+    nlohmann::ordered_json out{{"db", options.db}, {"cluster", options.cluster}, {"imported", imported}, {"refused", refused}};
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    std::printf("%zu imported, %zu refused, cluster '%s' in %s\n", imported.size(), refused.size(),
+                options.cluster.c_str(), options.db.c_str());
+  }
+  return refused.empty() ? kExitOk : kExitFailed;
+}
+
+nlohmann::ordered_json list_json(const std::vector<ClusterInfo>& clusters) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const auto& c : clusters) {
+    nlohmann::ordered_json examples = nlohmann::ordered_json::array();
+    for (const auto& e : c.examples)
+      examples.push_back({{"name", e.name},
+                          {"stroke_time_s", e.stroke_time_s},
+                          {"duration_s", e.duration_s},
+                          {"frames", e.frame_count},
+                          {"stroke_wrist", vec_json(e.stroke.wrist_position)},
+                          {"stroke_fingertip", vec_json(e.stroke.fingertip)},
+                          {"stroke_direction", vec_json(e.stroke.direction)}});
+    list.push_back({{"name", c.name},
+                    {"gesture", c.gesture},
+                    {"arm", arm_name(c.arm)},
+                    {"skeleton", c.skeleton_name},
+                    {"joints", c.joint_count},
+                    {"example_count", c.examples.size()},
+                    {"frame_rate", c.frame_rate},
+                    {"frames", c.frame_count},
+                    {"stroke_time_s", c.stroke_time_s},
+                    {"duration_s", c.duration_s},
+                    {"examples", examples}});
+  }
+  return {{"clusters", list}};
+}
+
+void print_list(const std::vector<ClusterInfo>& clusters) {
+  if (clusters.empty()) std::printf("no clusters\n");
+  for (const auto& c : clusters) {
+    std::printf("cluster %s: gesture %s, %s arm, skeleton %s (%zu joints), %zu examples, aligned stroke %.3f s of %.3f s\n",
+                c.name.c_str(), c.gesture.c_str(), arm_name(c.arm), c.skeleton_name.c_str(), c.joint_count,
+                c.examples.size(), c.stroke_time_s, c.duration_s);
+    for (const auto& e : c.examples)
+      std::printf("  %-40s stroke %.3f s  wrist (%.3f, %.3f, %.3f)\n", e.name.c_str(), e.stroke_time_s,
+                  e.stroke.wrist_position.x, e.stroke.wrist_position.y, e.stroke.wrist_position.z);
+  }
+}
+
+int run_list(const DbOptions& options) {
+  auto db = GestureDatabase::open(resolve_content_path(options.db), DbOpenMode::kReadOnly);
+  if (!db) {
+    print_error(db.error().message);
+    return kExitFailed;
+  }
+  auto clusters = db->list_clusters();
+  if (!clusters) {
+    print_error(clusters.error().message);
+    return kExitFailed;
+  }
+  if (options.json)
+    std::printf("%s\n", list_json(*clusters).dump(2).c_str());
+  else
+    print_list(*clusters);
+  return kExitOk;
+}
+
+int run_remove(const DbOptions& options) {
+  auto db = GestureDatabase::open(options.db, DbOpenMode::kReadWrite);
+  if (!db) {
+    print_error(db.error().message);
+    return kExitFailed;
+  }
+  const Status status = options.example.empty() ? db->remove_cluster(options.cluster)
+                                                : db->remove_example(options.cluster, options.example);
+  if (!status) {
+    print_error(status.message());
+    return kExitFailed;
+  }
+  return kExitOk;
+}
+
+void setup_db(CLI::App& root, AppContext& context) {
+  CLI::App* db = root.add_subcommand("db", "The gesture database: import, list and remove gesture examples");
+  db->require_subcommand(1);
+
+  auto import_options = std::make_shared<DbOptions>();
+  CLI::App* import = db->add_subcommand("import", "Import glTF animations or BVH motions as examples of a cluster");
+  import->add_option("--db", import_options->db, "Gesture database (created when missing)")->required();
+  import->add_option("--cluster", import_options->cluster, "Cluster name (created when new)")->required();
+  import->add_option("--arm", import_options->arm, "Arm of the gesture: right or left")
+      ->check(CLI::IsMember({"right", "left"}))->capture_default_str();
+  import->add_option("--gesture", import_options->gesture, "Gesture type")->capture_default_str();
+  import->add_flag("--json", import_options->json, "Print JSON: {db, cluster, imported: [{name, file, stroke_time_s, stroke_wrist}], refused: [{file, reason}]}");
+  import->add_option("files", import_options->files, ".glb/.gltf/.vrm/.bvh files")->required();
+  import->callback([import_options, &context] { context.exit_code = run_import(*import_options); });
+
+  auto list_options = std::make_shared<DbOptions>();
+  CLI::App* list = db->add_subcommand("list", "List clusters and their examples");
+  list->add_option("--db", list_options->db, "Gesture database")->capture_default_str();
+  list->add_flag("--json", list_options->json,
+                 "Print JSON: {clusters: [{name, gesture, arm, skeleton, example_count, ..., examples: [{name, stroke_time_s, stroke_wrist}]}]}");
+  list->callback([list_options, &context] { context.exit_code = run_list(*list_options); });
+
+  auto remove_options = std::make_shared<DbOptions>();
+  CLI::App* remove = db->add_subcommand("remove", "Remove one example, or a whole cluster");
+  remove->add_option("--db", remove_options->db, "Gesture database")->required();
+  remove->add_option("--cluster", remove_options->cluster, "Cluster name")->required();
+  remove->add_option("--example", remove_options->example, "Example name (default: the whole cluster)");
+  remove->callback([remove_options, &context] { context.exit_code = run_remove(*remove_options); });
+}
+
+}  // namespace
+}  // namespace dx::app
+
+DEIXIS_COMMAND(db, dx::app::setup_db);

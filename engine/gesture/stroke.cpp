@@ -1,0 +1,168 @@
+#include "deixis/gesture/stroke.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "deixis/anim/fk.hpp"
+
+namespace dx {
+
+namespace {
+
+// Sliding median over `window` frames (shrunk at the ends): removes single-frame spikes.
+std::vector<float> median_filter(const std::vector<float>& values, int window) {
+  const int n = static_cast<int>(values.size());
+  const int half = window / 2;
+  std::vector<float> out(values.size());
+  std::vector<float> scratch;
+  for (int i = 0; i < n; ++i) {
+    const int lo = std::max(0, i - half), hi = std::min(n - 1, i + half);
+    scratch.assign(values.begin() + lo, values.begin() + hi + 1);
+    std::nth_element(scratch.begin(), scratch.begin() + scratch.size() / 2, scratch.end());
+    out[i] = scratch[scratch.size() / 2];
+  }
+  return out;
+}
+
+// Centred moving average over `window` frames (shrunk at the ends): smooths jitter.
+std::vector<float> moving_average(const std::vector<float>& values, int window) {
+  const int n = static_cast<int>(values.size());
+  const int half = window / 2;
+  std::vector<float> out(values.size());
+  for (int i = 0; i < n; ++i) {
+    const int lo = std::max(0, i - half), hi = std::min(n - 1, i + half);
+    double sum = 0.0;
+    for (int k = lo; k <= hi; ++k) sum += values[k];
+    out[i] = static_cast<float>(sum / (hi - lo + 1));
+  }
+  return out;
+}
+
+std::vector<float> raw_speed(std::span<const glm::vec3> p, float frame_rate) {
+  const int n = static_cast<int>(p.size());
+  std::vector<float> speed(p.size());
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(0, i - 1), b = std::min(n - 1, i + 1);
+    speed[i] = glm::length(p[b] - p[a]) * frame_rate / float(b - a);
+  }
+  return speed;
+}
+
+int argmax(const std::vector<float>& v, int lo, int hi) {
+  int best = lo;
+  for (int i = lo + 1; i <= hi; ++i)
+    if (v[i] > v[best]) best = i;
+  return best;
+}
+
+}  // namespace
+
+bool DetectStrokeJob::Validate() const {
+  return out_result && wrist_positions.size() >= 3 && frame_rate > 0.0f && std::isfinite(frame_rate) &&
+         arm_length > 0.0f && options.window >= 1;
+}
+
+bool DetectStrokeJob::Run() const {
+  auto fail = [&](std::string reason) {
+    if (out_reason) *out_reason = std::move(reason);
+    return false;
+  };
+  if (!Validate()) return fail(fmt::format("invalid input ({} frames, frame rate {})", wrist_positions.size(), frame_rate));
+  const int n = static_cast<int>(wrist_positions.size());
+  const int window = options.window | 1;  // odd
+  std::vector<float> speed = moving_average(median_filter(raw_speed(wrist_positions, frame_rate), window), window);
+  if (out_speed) *out_speed = speed;
+
+  // The extreme of the gesture: the wrist farthest from where it started.
+  std::vector<float> distance(wrist_positions.size());
+  for (int i = 0; i < n; ++i) distance[i] = glm::length(wrist_positions[i] - wrist_positions[0]);
+  const int extreme = argmax(distance, 0, n - 1);
+  const float reach = distance[extreme];
+  if (reach < options.min_extent * arm_length)
+    return fail(fmt::format("no movement: the wrist moves at most {:.3g} from its start ({:.0f}% of the arm length, "
+                            "need {:.0f}%)", reach, 100.0f * reach / arm_length, 100.0f * options.min_extent));
+  const float come_back = reach - distance[n - 1];
+  if (come_back < options.min_return * reach || extreme >= n - 2)
+    return fail(fmt::format("no return phase: the wrist ends {:.0f}% of its reach from the start (monotonic motion)",
+                            100.0f * distance[n - 1] / reach));
+  if (extreme < 1) return fail("no outward phase: the wrist starts at its extreme");
+
+  StrokeResult result;
+  result.extreme_frame = extreme;
+  result.outward_peak_frame = argmax(speed, 0, extreme);
+  result.return_peak_frame = argmax(speed, extreme, n - 1);
+  result.outward_peak_speed = speed[result.outward_peak_frame];
+  result.return_peak_speed = speed[result.return_peak_frame];
+  const int lo = result.outward_peak_frame, hi = result.return_peak_frame;
+  if (hi - lo < 2) return fail("no stroke: the outward and return speed peaks are adjacent");
+
+  int stroke = lo;
+  for (int i = lo + 1; i <= hi; ++i)
+    if (speed[i] < speed[stroke]) stroke = i;
+  result.stroke_frame = stroke;
+  result.stroke_speed = speed[stroke];
+  const float smaller_peak = std::min(result.outward_peak_speed, result.return_peak_speed);
+  if (!(result.stroke_speed <= options.max_pause * smaller_peak))
+    return fail(fmt::format("no clear stroke: the hand never slows down between the outward and return phases "
+                            "(slowest {:.3g}/s, peaks {:.3g}/s and {:.3g}/s)",
+                            result.stroke_speed, result.outward_peak_speed, result.return_peak_speed));
+
+  // A hold: the hand arrives, stays, then returns. The stroke is the arrival, the first frame
+  // of the slow run around the minimum (within 5% of the speed range), so examples with
+  // holds of different lengths align on the moment the hand reaches the target.
+  const float plateau = result.stroke_speed + 0.05f * (smaller_peak - result.stroke_speed);
+  int arrival = stroke;
+  while (arrival - 1 > lo && speed[arrival - 1] <= plateau) --arrival;
+  // Sub-frame refinement of a sharp minimum: vertex of the parabola through its neighbours.
+  double offset = 0.0;
+  if (arrival != stroke) {
+    stroke = arrival;
+    result.stroke_frame = stroke;
+  } else if (stroke > lo && stroke < hi) {
+    const double a = speed[stroke - 1], b = speed[stroke], c = speed[stroke + 1];
+    const double curvature = a - 2.0 * b + c;
+    if (a > b && c > b && curvature > 0.0) offset = std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5);
+  }
+  result.stroke_time_s = (stroke + offset) / frame_rate;
+  *out_result = result;
+  return true;
+}
+
+std::vector<glm::vec3> wrist_track(const Skeleton& skeleton, const Motion& motion, int hand_joint) {
+  std::vector<glm::vec3> track(motion.frame_count());
+  std::vector<glm::mat4> model(skeleton.size());
+  int root = 0;
+  for (size_t i = 0; i < skeleton.size(); ++i)
+    if (skeleton.parents[i] == Skeleton::kNoParent) {
+      root = static_cast<int>(i);
+      break;
+    }
+  for (size_t f = 0; f < motion.frame_count(); ++f) {
+    LocalToModelJob fk{&skeleton, motion.frame_rotations(f), motion.root_translations[f], nullptr, model};
+    fk.Run();
+    // Relative to the root: the body drifting in the room is not hand movement.
+    track[f] = position_of(model[hand_joint]) - position_of(model[root]);
+  }
+  return track;
+}
+
+Result<StrokeResult> detect_stroke(const Skeleton& skeleton, const Motion& motion, const PointerRig& rig,
+                                   const StrokeOptions& options) {
+  if (auto status = motion.validate(skeleton); !status) return status.error();
+  const auto track = wrist_track(skeleton, motion, rig.chain.hand);
+  StrokeResult result;
+  std::string reason;
+  DetectStrokeJob job;
+  job.wrist_positions = track;
+  job.frame_rate = motion.frame_rate;
+  job.arm_length = rig.arm_length;
+  job.options = options;
+  job.out_result = &result;
+  job.out_reason = &reason;
+  if (!job.Run()) return make_error("motion '{}': {}", motion.name, reason);
+  return result;
+}
+
+}  // namespace dx

@@ -1,0 +1,68 @@
+#pragma once
+// Stroke detection: the stroke is the time the hand's speed is at its minimum between the
+// outward phase (hand leaving rest) and the return phase (hand going back).
+//
+// Algorithm (DetectStrokeJob):
+//   1. wrist track: the wrist position relative to the root joint, one per frame;
+//   2. speed by central differences, then a sliding median and a moving average over
+//      `window` frames, so mocap jitter and single-frame spikes do not make false minima;
+//   3. the extreme: the frame where the wrist is farthest from its start position;
+//   4. outward peak = fastest frame before the extreme, return peak = fastest after it;
+//   5. stroke = the slowest frame between the two peaks; when the hand holds there (a run of
+//      frames within 5% of the speed range above the minimum), the first frame of that run:
+//      the moment the hand arrives. A sharp minimum is refined to a sub-frame time by a
+//      parabola through its neighbours.
+// Refused, with a reason, when no clear stroke exists: the wrist barely moves
+// (`min_extent`), it never comes back (`min_return`: monotonic motion), or the speed does not
+// drop clearly between the two peaks (`max_pause`). Thresholds are relative to the arm
+// length or the peak speeds, so they hold in metres and centimetres.
+#include <span>
+#include <string>
+#include <vector>
+
+#include "deixis/anim/motion.hpp"
+#include "deixis/core/error.hpp"
+#include "deixis/gesture/cluster.hpp"
+
+namespace dx {
+
+struct StrokeOptions {
+  int window = 5;            // frames of the speed filters (odd; 1 turns filtering off)
+  float min_extent = 0.10f;  // the wrist must move at least this x arm length from its start
+  float min_return = 0.30f;  // ... and come back at least this fraction of that distance
+  float max_pause = 0.50f;   // the speed minimum must be below this x the smaller peak
+};
+
+struct StrokeResult {
+  double stroke_time_s = 0.0;   // sub-frame
+  int stroke_frame = 0;         // nearest frame
+  int outward_peak_frame = 0;
+  int return_peak_frame = 0;
+  int extreme_frame = 0;        // wrist farthest from its start
+  float outward_peak_speed = 0.0f;  // units per second, filtered
+  float return_peak_speed = 0.0f;
+  float stroke_speed = 0.0f;
+};
+
+struct DetectStrokeJob {
+  std::span<const glm::vec3> wrist_positions;  // input: one per frame, relative to the body
+  float frame_rate = 30.0f;                    // input
+  float arm_length = 1.0f;                     // input: scale of the thresholds
+  StrokeOptions options;                       // input
+  StrokeResult* out_result = nullptr;          // output
+  std::string* out_reason = nullptr;           // output: why Run() failed
+  std::vector<float>* out_speed = nullptr;     // optional output: filtered speed per frame
+
+  bool Validate() const;
+  // False when the input is invalid or there is no clear stroke; *out_reason says which.
+  bool Run() const;
+};
+
+// Wrist positions of `motion` relative to the root joint's position, one per frame.
+std::vector<glm::vec3> wrist_track(const Skeleton& skeleton, const Motion& motion, int hand_joint);
+
+// DetectStrokeJob on a motion; the error names the motion and the reason.
+Result<StrokeResult> detect_stroke(const Skeleton& skeleton, const Motion& motion, const PointerRig& rig,
+                                   const StrokeOptions& options = {});
+
+}  // namespace dx
