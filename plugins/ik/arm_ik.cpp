@@ -14,7 +14,10 @@ constexpr double kPiD = 3.14159265358979323846;
 constexpr double kDeg = kPiD / 180.0;
 // Below this elbow distance from the shoulder-wrist axis (relative to the upper arm) the arm
 // counts as straight and the swivel is read from the bend direction instead.
-constexpr double kStraightEpsilon = 1e-9;
+constexpr double kStraightEpsilon = 1e-5;
+// Goals this far (relative) beyond the reach still count as reached: float goals at exactly
+// full stretch round either way, and the residual stays far below any tolerance.
+constexpr double kReachTolerance = 1e-7;
 // The swivel reference switches from model down to model back when the axis is this close
 // to vertical (sin 8 degrees).
 constexpr double kVerticalSin = 0.13917310096006544;
@@ -444,11 +447,11 @@ bool ArmIkJob::Run() const {
   const double d_min = std::sqrt(std::max(0.0, base + 2.0 * c.upper_length * r_perp * std::cos(hi)));
 
   double d = d_goal;
-  if (d_goal > d_max * (1.0 + 1e-12)) {
+  if (d_goal > d_max * (1.0 + kReachTolerance)) {
     out.status = ArmIkStatus::kUnreachable;
     out.reason = "goal beyond the arm's reach: arm stretched towards it";
     d = d_max;
-  } else if (d_goal < d_min * (1.0 - 1e-12)) {
+  } else if (d_goal < d_min * (1.0 - kReachTolerance)) {
     out.status = ArmIkStatus::kUnreachable;
     out.reason = "goal too close to the shoulder for the elbow's flexion limit";
     d = d_min;
