@@ -96,6 +96,25 @@ class Parser {
     return {};
   }
 
+  // Motion keeps one translation track, the root's. Many files (e.g. studio captures with a
+  // static "joint_Root" above "Hips") animate the position of the root's only child instead.
+  // When the first root has exactly one child and that child has position channels, the child's
+  // offset from its rest position is moved onto the root: exact, since nothing else hangs off
+  // the root. Returns that child, or -1.
+  int folded_child() const {
+    if (!options_.fold_child_translation) return -1;
+    int child = -1;
+    for (size_t j = 1; j < data_.skeleton.size(); ++j)
+      if (data_.skeleton.parents[j] == 0) {
+        if (child >= 0) return -1;
+        child = static_cast<int>(j);
+      }
+    if (child < 0) return -1;
+    for (Channel c : channels_[child].channels)
+      if (c < Channel::kXrot) return child;
+    return -1;
+  }
+
   Status add_joint(std::string name, int parent, const glm::vec3& offset_value);
   Status hierarchy();
   Status motion();
@@ -181,6 +200,7 @@ Status Parser::motion() {
   float frames_value = 0;
   if (!number(&frames_value) || frames_value < 0 || frames_value != std::floor(frames_value))
     return fail("Frames: needs a whole number");
+  const int frames_line = line_;
   if (auto s = expect("Frame"); !s) return s;
   if (auto s = expect("Time:"); !s) return s;
   float frame_time = 0;
@@ -191,9 +211,11 @@ Status Parser::motion() {
   // Each number takes at least two bytes ("0 "): a file cannot announce more frames than it can
   // hold, so the allocation below stays proportional to the file size.
   const uint64_t remaining = text_.size() - pos_;
-  if (channels > 0 && frames > (remaining + 1) / (2 * channels))
+  if (channels > 0 && frames > (remaining + 1) / (2 * channels)) {
+    line_ = frames_line;
     return fail("Frames: {} with {} channels needs more data than the {} bytes left; the file is truncated",
                 frames, channels, remaining);
+  }
   const size_t joints = data_.skeleton.size();
   Motion& motion = data_.motion;
   motion.frame_rate = 1.0f / frame_time;
@@ -203,6 +225,7 @@ Status Parser::motion() {
   const glm::vec3 axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   std::vector<float> values(channels);
   const int root = 0;  // the first ROOT drives the root translation
+  const int folded = folded_child();
   for (uint64_t f = 0; f < frames; ++f) {
     for (uint64_t c = 0; c < channels; ++c)
       if (!number(&values[c])) {
@@ -224,6 +247,15 @@ Status Parser::motion() {
         else if (j == size_t(root)) root_position[axis] = v * options_.scale;
       }
       rotations[j] = q;
+    }
+    // The folded child's movement away from its OFFSET, carried by the root (see folded_child).
+    if (folded >= 0) {
+      glm::vec3 child = data_.skeleton.rest_local[folded].translation;
+      const auto& joint = channels_[folded];
+      for (size_t k = 0; k < joint.channels.size(); ++k)
+        if (joint.channels[k] < Channel::kXrot)
+          child[static_cast<int>(joint.channels[k])] = values[joint.first + k] * options_.scale;
+      root_position += rotations[root] * (child - data_.skeleton.rest_local[folded].translation);
     }
     motion.root_translations[f] = root_position;
   }

@@ -4,7 +4,8 @@
 // Any channel order, 0 to 6 channels per joint, several ROOTs (the first root's position
 // channels drive Motion::root_translations), End Sites kept as joints or dropped. Euler
 // channels compose in the order they are listed (Zrotation Xrotation Yrotation gives
-// Rz * Rx * Ry). Position channels of non-root joints are ignored: the joint keeps its OFFSET.
+// Rz * Rx * Ry). Position channels of non-root joints are ignored (the joint keeps its OFFSET),
+// except those of the root's only child, which are folded into the root translation.
 // Errors name the file and line.
 #include <cstdint>
 #include <string>
@@ -20,6 +21,9 @@ namespace dx {
 struct BvhImportOptions {
   float scale = 0.01f;          // file units to metres; BVH files are usually in centimetres
   bool keep_end_sites = false;  // true: each End Site becomes a joint "<parent>_end" (no channels)
+  // When the first root has exactly one child (joint, or kept End Site) and that child has
+  // position channels, its movement is carried by the root translation (exact in that case).
+  bool fold_child_translation = true;
   uint64_t max_file_bytes = 1ull << 30;
   int max_joints = 4096;
 };
