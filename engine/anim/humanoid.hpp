@@ -1,0 +1,63 @@
+#pragma once
+// Humanoid roles: which joint of a skeleton plays which VRM 1.0 humanBone (hips, spine,
+// leftUpperArm, rightIndexProximal, ...). Sources, highest precedence first:
+//   1. an explicit mapping file (JSON object: role -> joint name, or null to unmap a role);
+//   2. the VRM humanoid extension when present (VRM 0.x "VRM" or VRM 1.0 "VRMC_vrm");
+//   3. otherwise the joint names: Mixamo (with or without "mixamorig:"), VRoid, Unreal,
+//      3ds Max Biped, Blender, BVH mocap and other common patterns, plus the hierarchy
+//      (spine chain between hips and neck, finger chains by depth).
+// Roles a mapping file leaves out still come from the lower sources. See docs/content.md.
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "deixis/anim/skeleton.hpp"
+#include "deixis/core/error.hpp"
+
+namespace dx {
+
+struct HumanoidOptions {
+  // Raw JSON of the VRM extension: the glTF "extensions" object, the "VRM" / "VRMC_vrm"
+  // extension object, or its "humanoid" object. Empty: no VRM data.
+  std::string vrm_extension_json;
+  // Path of a JSON mapping file (role -> joint name). Empty: none.
+  std::string mapping_file;
+  // glTF node index -> node name, used to resolve the VRM extension's node indices to joints
+  // by name. Empty: a node index is taken as the joint index.
+  std::vector<std::string> node_names;
+};
+
+struct HumanoidMapping {
+  std::map<std::string, int> roles;          // role -> joint index
+  std::vector<std::string> missing_required; // in humanoid_role_names() order
+  std::vector<std::string> missing_optional;
+  std::string source;                        // "names", "vrm"; "+mapping file" appended when one was applied
+
+  // Joint of `role`, if mapped.
+  std::optional<int> joint(std::string_view role) const;
+};
+
+Result<HumanoidMapping> map_humanoid(const Skeleton& skeleton, const HumanoidOptions& options = {});
+
+// Every VRM 1.0 humanBone name, in the specification's order (55 roles).
+std::span<const std::string_view> humanoid_role_names();
+// The roles VRM 1.0 requires: hips, spine, head, and upper/lower leg, foot, upper/lower
+// arm and hand on both sides.
+std::span<const std::string_view> humanoid_required_roles();
+bool is_humanoid_role(std::string_view role);
+// The opposite side's role ("leftHand" <-> "rightHand"); the role itself when it has no side.
+std::string humanoid_mirror_role(std::string_view role);
+
+// A joint name taken apart the way the name matcher sees it (exposed for tests and tools).
+struct JointNameParts {
+  enum Side { kNone, kLeft, kRight };
+  Side side = kNone;
+  std::string body;        // lowercase tokens joined, without side, prefixes and separators
+  bool terminal = false;   // an end / tip / nub / IK / twist helper: never gets a role
+};
+JointNameParts parse_joint_name(std::string_view name);
+
+}  // namespace dx
