@@ -1,0 +1,287 @@
+#pragma once
+// Inverse blending of pointing gestures (Huang & Kallmann; Kallmann's inverse blending).
+//
+// Given a cluster of time-aligned example motions of one pointing gesture on one skeleton and
+// a target point, find blending weights w and a final IK correction so that the index finger
+// points exactly at the target at the stroke while the motion keeps the examples' character:
+//
+//   1. cone: initial weights from the examples whose stroke wrist position p_i lies inside a
+//      cone from the pointing origin (shoulder or eyes) towards the target;
+//   2. iterate: blend the stroke posture, FK, aim the finger ray at the target, solve the arm
+//      by IK keeping the blend's swivel angle, move the weights so the blend comes closer to
+//      the IK posture (non-negative least squares on the simplex); stop when weights settle;
+//   3. blend the whole motion once, make the stroke posture the IK posture and fade the
+//      per-joint correction out before and after the stroke with a C2 (quintic) weight.
+//
+// Everything works in the skeleton's model space and units (metres or centimetres; say which
+// through SolveOptions::units_per_metre). docs/inverse_blending.md has the details.
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "deixis/anim/fk.hpp"
+#include "deixis/anim/motion.hpp"
+#include "deixis/anim/skeleton.hpp"
+#include "deixis/core/error.hpp"
+
+namespace dx::blend {
+
+// Joints of the pointing arm (skeleton indices, -1 when absent).
+struct ArmJoints {
+  int clavicle = -1;      // optional; blended, never changed by IK
+  int upper_arm = -1;     // shoulder joint (3 DoF), required
+  int forearm = -1;       // elbow, required, child of upper_arm
+  int hand = -1;          // wrist, required, child of forearm
+  int pointer_base = -1;  // optional: an index-finger joint; with pointer_tip it gives the ray
+  int pointer_tip = -1;   // optional: the index fingertip joint (a descendant of hand)
+  int head = -1;          // optional: origin of the "eyes" cone
+
+  bool has_finger() const { return pointer_base >= 0 && pointer_tip >= 0; }
+  // Names the missing or inconsistent joint.
+  Status validate(const Skeleton& skeleton) const;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Blending.
+
+// One frame of several time-aligned motions, blended: per joint the hemisphere-aligned
+// weighted quaternion average (dx::blend_rotations), the root translation interpolated.
+struct BlendPoseJob {
+  std::span<const Motion* const> motions;  // input, equal joint counts
+  std::span<const float> weights;          // input, >= 0, one per motion (need not sum to 1)
+  size_t frame = 0;                        // input, clamped to each motion's last frame
+  glm::vec3* out_root_translation = nullptr;  // output
+  std::span<glm::quat> out_rotations;         // output, joint_count entries
+
+  bool Validate() const;
+  bool Run() const;
+};
+
+// Every frame of several time-aligned motions, blended (frame count: the shortest motion).
+struct BlendMotionJob {
+  std::span<const Motion* const> motions;  // input
+  std::span<const float> weights;          // input
+  Motion* out = nullptr;                   // output, resized
+
+  bool Validate() const;
+  bool Run() const;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The finger ray.
+
+struct Ray {
+  glm::vec3 origin{0.0f};
+  glm::vec3 direction{0.0f, 0.0f, 1.0f};  // unit
+};
+
+// The pointing ray in model space. With a finger: from pointer_base through pointer_tip,
+// starting at the tip (plus tip_offset along it). Without: the hand bone's axis (the
+// forearm->hand rest direction, expressed in the hand's frame), starting tip_offset along it
+// from the wrist; tip_offset < 0 means 0.75 x the forearm length (a hand's length).
+Ray pointer_ray(const Skeleton& skeleton, const ArmJoints& arm, std::span<const glm::mat4> model,
+                float tip_offset);
+
+// Distance from `target` to the half-line, and the angle between the ray and the direction
+// from its origin to the target (degrees). Skeleton units.
+struct PointingError {
+  float distance = 0.0f;
+  float angle_deg = 0.0f;
+};
+PointingError pointing_error(const Ray& ray, const glm::vec3& target);
+
+// ---------------------------------------------------------------------------------------------
+// Initial weights from the cone.
+
+// A cone with apex `apex` and axis towards `target`. Example i is inside when the angle of
+// p_i - apex from the axis is at most the half-angle; its weight is (1 - r/R)^2, r its
+// distance from the axis and R the cone's radius at its depth, so it falls from 1 on the axis
+// to 0 at the cone's surface. Weights are normalised. When no example has a positive weight,
+// the half-angle grows by widen_step_deg until one does or max_half_angle_deg is passed.
+struct ConeWeightsJob {
+  glm::vec3 apex{0.0f};                   // input
+  glm::vec3 target{0.0f, 0.0f, 1.0f};     // input
+  float half_angle_deg = 25.0f;           // input
+  float widen_step_deg = 5.0f;            // input
+  float max_half_angle_deg = 90.0f;       // input
+  std::span<const glm::vec3> positions;   // input, p_i
+  std::span<float> out_weights;           // output, one per position
+  float* out_half_angle_deg = nullptr;    // output: the half-angle used
+  bool* out_widened = nullptr;            // output: whether it had to be widened
+  int* out_inside = nullptr;              // output: examples with a positive weight
+
+  bool Validate() const;
+  bool Run() const;  // false also when even the widest cone holds no example
+};
+
+// "left-high", "centre-middle", "behind-right"...: the direction `dir` in the character's
+// frame (faces +Z, left is +X, Y up). Used in the reason of insufficient_examples.
+std::string direction_label(const glm::vec3& dir);
+
+// ---------------------------------------------------------------------------------------------
+// Arm IK.
+
+// A wrist goal for the arm of `pose`: the IK changes the local rotations of upper_arm,
+// forearm and hand so the wrist reaches (wrist_position, wrist_rotation) in model space,
+// keeping the swivel angle (the elbow's angle on its circle about the shoulder-wrist axis)
+// of the posture it starts from.
+struct ArmIkRequest {
+  const Skeleton* skeleton = nullptr;
+  ArmJoints arm;
+  glm::vec3 root_translation{0.0f};
+  std::span<glm::quat> local_rotations;  // in/out
+  glm::vec3 wrist_position{0.0f};
+  glm::quat wrist_rotation{1.0f, 0.0f, 0.0f, 0.0f};
+};
+struct ArmIkOutcome {
+  bool reached = false;          // false: the closest posture was returned
+  float position_error = 0.0f;   // skeleton units
+};
+using ArmIkSolver = std::function<ArmIkOutcome(const ArmIkRequest&)>;
+
+// The built-in closed-form solver: law of cosines at the elbow (hinge axis from the current
+// bend), alignment of the shoulder-wrist axis, the swivel restored about that axis, the wrist
+// set to the goal orientation. No joint limits (the ik plugin's solver has them).
+ArmIkOutcome solve_arm_keep_swivel(const ArmIkRequest& request);
+
+// The swivel angle (radians) of elbow `elbow` about the axis shoulder->wrist, measured from
+// the projection of model "down" (-Y), or of +Z when the axis is vertical.
+float swivel_angle(const glm::vec3& shoulder, const glm::vec3& elbow, const glm::vec3& wrist);
+
+// ---------------------------------------------------------------------------------------------
+// Correction fade.
+
+// The quintic smoothstep 6t^5 - 15t^4 + 10t^3 on [0, 1]: zero first and second derivatives
+// at both ends, so a correction faded with it adds no jump in angular velocity or acceleration.
+float smootherstep(float t);
+
+// Applies corrections[k] (a local delta: corrected = original * delta) to joints[k] of
+// `motion`, fully in [stroke - hold_before, stroke + hold_after] and faded with smootherstep
+// to nothing over fade_in frames before and fade_out frames after that plateau.
+struct CorrectionFadeJob {
+  std::span<const int> joints;           // input
+  std::span<const glm::quat> corrections;  // input, one per joint
+  size_t stroke_frame = 0;               // input
+  size_t hold_before = 0;                // input, frames
+  size_t hold_after = 0;                 // input, frames
+  size_t fade_in = 0;                    // input, frames (0: the correction starts at the plateau)
+  size_t fade_out = 0;                   // input, frames
+  Motion* motion = nullptr;              // in/out
+
+  bool Validate() const;
+  bool Run() const;
+  // The fade weight at `frame` (1 on the plateau).
+  float weight(size_t frame) const;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The cluster and the solver.
+
+// A cluster prepared for solving: motions time-aligned (equal frame counts, one stroke frame),
+// and per example what the solver reads at the stroke, computed once.
+struct PreparedCluster {
+  const Skeleton* skeleton = nullptr;
+  ArmJoints arm;
+  std::vector<const Motion*> motions;
+  size_t stroke_frame = 0;
+  size_t frame_count = 0;
+  std::vector<glm::vec3> stroke_wrist;      // p_i, model space
+  std::vector<glm::quat> stroke_wrist_rot;  // q_i
+  std::vector<Ray> stroke_ray;              // the finger ray at the stroke
+  glm::vec3 shoulder_at_stroke{0.0f};       // mean over the examples: the default cone apex
+  glm::vec3 head_at_stroke{0.0f};           // mean head position (the "eyes" apex)
+  float tip_offset = -1.0f;                 // as given to prepare_cluster
+};
+
+// Checks the skeleton, the arm, equal frame counts and the stroke frame; runs FK at the stroke.
+Result<PreparedCluster> prepare_cluster(const Skeleton& skeleton, const ArmJoints& arm,
+                                        std::vector<const Motion*> motions, size_t stroke_frame,
+                                        float tip_offset = -1.0f);
+
+enum class ConeOrigin { Shoulder, Eyes };
+// How the blended wrist goal is moved so the finger ray hits the target.
+//   Rotate: rotate the wrist position and orientation rigidly about the shoulder (the hand
+//           keeps its distance from the shoulder, so a reachable blend stays reachable);
+//   Translate: keep q_b and translate p_b across the ray (the paper's wording; for far
+//           targets this moves the hand a lot).
+enum class AimMode { Rotate, Translate };
+
+struct SolveOptions {
+  ConeOrigin origin = ConeOrigin::Shoulder;
+  AimMode aim = AimMode::Rotate;
+  float cone_half_angle_deg = 25.0f;
+  float cone_widen_step_deg = 5.0f;
+  float cone_max_half_angle_deg = 60.0f;
+  // No example within this angle of the target direction (seen from the cone's apex):
+  // insufficient_examples.
+  float max_direction_gap_deg = 35.0f;
+  int max_iterations = 8;
+  float weight_tolerance = 1e-3f;   // stop when the L1 change of the weights is below this
+  float regularization = 0.1f;      // pull towards the previous weights in the weight update
+  float tolerance_mm = 1.0f;        // final pointing error above this: unreachable
+  float units_per_metre = 1.0f;     // 100 for centimetre skeletons
+  float tip_offset = -1.0f;         // see pointer_ray
+  float standoff_m = 0.05f;         // Translate fallback: fingertip stops this short of the target
+  float hold_before_s = 0.0f;       // correction plateau around the stroke
+  float hold_after_s = 0.0f;
+  float fade_in_s = -1.0f;          // < 0: from the first frame to the plateau
+  float fade_out_s = -1.0f;         // < 0: from the plateau to the last frame
+  bool iterate = true;              // false: cone weights + final IK only
+  bool apply_ik = true;             // false: plain blend, no final correction
+  ArmIkSolver ik;                   // empty: solve_arm_keep_swivel
+};
+
+enum class SolveStatus { Ok, Unreachable, InsufficientExamples };
+const char* to_string(SolveStatus status);
+
+struct IterationRecord {
+  float pointing_error_mm = 0.0f;   // plain blend of this iteration
+  float pointing_error_deg = 0.0f;
+  float posture_error_deg = 0.0f;   // RMS angle between the blended arm and the IK arm
+  float weight_change = 0.0f;       // L1 change of the weights after this iteration
+};
+
+struct SolveResult {
+  SolveStatus status = SolveStatus::Ok;
+  std::string reason;               // empty when ok
+  std::vector<float> weights;       // one per example, sum 1
+  int iterations = 0;               // IK solves in the weight iteration
+  std::vector<IterationRecord> history;
+  bool cone_widened = false;
+  float cone_half_angle_deg = 0.0f;
+  glm::vec3 cone_apex{0.0f};
+  glm::vec3 cone_axis{0.0f, 0.0f, 1.0f};
+  float blend_error_mm = 0.0f;      // pointing error of the plain blend (final weights)
+  float blend_error_deg = 0.0f;
+  float final_error_mm = 0.0f;      // after the IK correction
+  float final_error_deg = 0.0f;
+  float max_correction_deg = 0.0f;  // largest IK change to a joint at the stroke
+  Ray final_ray;                    // model space, at the stroke
+  Motion motion;                    // the synthesized gesture
+  double solve_ms = 0.0;
+};
+
+// Synthesizes the gesture towards `target` (model space, skeleton units). An invalid cluster
+// is an Error; unreachable targets and missing examples are a result with that status.
+struct InverseBlendJob {
+  const PreparedCluster* cluster = nullptr;  // input
+  glm::vec3 target{0.0f};                    // input
+  SolveOptions options;                      // input
+  SolveResult* out = nullptr;                // output
+
+  bool Validate() const;
+  bool Run() const;
+};
+Result<SolveResult> solve(const PreparedCluster& cluster, const glm::vec3& target,
+                          const SolveOptions& options = {});
+
+// Blends the whole motion with fixed `weights` and, when options.apply_ik, applies the final
+// aim + IK + fade exactly as solve() does (no cone, no iteration). The baselines use it.
+SolveResult synthesize_with_weights(const PreparedCluster& cluster, const glm::vec3& target,
+                                    std::span<const float> weights, const SolveOptions& options);
+
+// Projection of v onto the probability simplex restricted to `support` (others become 0).
+void project_to_simplex(std::span<float> v, std::span<const char> support);
+
+}  // namespace dx::blend

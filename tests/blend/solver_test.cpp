@@ -1,0 +1,219 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "deixis/core/quat.hpp"
+#include "synthetic.hpp"
+
+namespace dx::blend {
+namespace {
+
+struct Fixture {
+  test::SyntheticCluster data;
+  PreparedCluster cluster;
+};
+
+Fixture make(size_t count = 20, bool fingers = true, float scale = 1.0f) {
+  Fixture f;
+  f.data = test::make_cluster(count, 7, fingers, scale);
+  auto prepared = prepare_cluster(f.data.skeleton, f.data.arm, f.data.pointers(), f.data.stroke_frame);
+  EXPECT_TRUE(prepared.ok()) << (prepared.ok() ? "" : prepared.error().message);
+  f.cluster = std::move(*prepared);
+  return f;
+}
+
+// The finger ray of the synthesized motion at the stroke, by FK here (not the solver's own).
+Ray stroke_ray(const Fixture& f, const Motion& motion) {
+  const auto model = model_matrices(f.data.skeleton, motion.frame(f.data.stroke_frame));
+  return pointer_ray(f.data.skeleton, f.data.arm, model, -1.0f);
+}
+
+TEST(InverseBlending, PointsExactlyAtTargetsInFrontOfTheArm) {
+  const Fixture f = make();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> az(-60.0f, 10.0f), el(-20.0f, 30.0f), dist(1.0f, 3.0f);
+  for (int i = 0; i < 50; ++i) {
+    const glm::vec3 target = f.cluster.shoulder_at_stroke + dist(rng) * test::direction(az(rng), el(rng));
+    auto result = solve(f.cluster, target);
+    ASSERT_TRUE(result.ok());
+    ASSERT_EQ(result->status, SolveStatus::Ok) << result->reason;
+    const PointingError e = pointing_error(stroke_ray(f, result->motion), target);
+    EXPECT_LT(e.distance * 1000.0f, 0.1f) << "target " << i;
+    EXPECT_LT(e.angle_deg, 0.01f);
+    EXPECT_NEAR(result->final_error_mm, e.distance * 1000.0f, 1e-3f);
+    float sum = 0.0f;
+    for (float w : result->weights) {
+      EXPECT_GE(w, 0.0f);
+      sum += w;
+    }
+    EXPECT_NEAR(sum, 1.0f, 1e-4f);
+    EXPECT_GE(result->iterations, 1);
+    EXPECT_EQ(result->history.size(), size_t(result->iterations));
+    EXPECT_EQ(result->motion.frame_count(), f.cluster.frame_count);
+  }
+}
+
+TEST(InverseBlending, IterationBringsTheBlendCloserToTheIkPosture) {
+  const Fixture f = make();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> az(-60.0f, 10.0f), el(-20.0f, 30.0f);
+  float first = 0.0f, last = 0.0f;
+  for (int i = 0; i < 30; ++i) {
+    const glm::vec3 target = f.cluster.shoulder_at_stroke + 2.0f * test::direction(az(rng), el(rng));
+    auto result = solve(f.cluster, target);
+    ASSERT_TRUE(result.ok());
+    ASSERT_FALSE(result->history.empty());
+    first += result->history.front().posture_error_deg;
+    // The correction the final blend needs, as the solver reports it.
+    last += result->max_correction_deg;
+    for (const auto& record : result->history) EXPECT_TRUE(std::isfinite(record.posture_error_deg));
+  }
+  // On average the iterated blend needs a smaller correction than the cone's blend.
+  EXPECT_LT(last, first);
+}
+
+TEST(InverseBlending, BlendErrorIsThePlainBlendsMiss) {
+  const Fixture f = make();
+  const glm::vec3 target = f.cluster.shoulder_at_stroke + 2.0f * test::direction(-20, 10);
+  auto result = solve(f.cluster, target);
+  ASSERT_TRUE(result.ok());
+  // Recompute the plain blend with the reported weights and measure its miss.
+  Motion plain;
+  BlendMotionJob blend{f.cluster.motions, result->weights, &plain};
+  ASSERT_TRUE(blend.Run());
+  const PointingError e = pointing_error(stroke_ray(f, plain), target);
+  EXPECT_NEAR(result->blend_error_mm, e.distance * 1000.0f, 0.01f);
+  EXPECT_NEAR(result->blend_error_deg, e.angle_deg, 0.01f);
+  EXPECT_GT(result->blend_error_mm, result->final_error_mm);
+}
+
+TEST(InverseBlending, OnlyTheArmChangesAndTheEndsStayTheBlend) {
+  const Fixture f = make();
+  const glm::vec3 target = f.cluster.shoulder_at_stroke + 1.5f * test::direction(-40, 0);
+  auto result = solve(f.cluster, target);
+  ASSERT_TRUE(result.ok());
+  Motion plain;
+  BlendMotionJob blend{f.cluster.motions, result->weights, &plain};
+  ASSERT_TRUE(blend.Run());
+  const size_t last = plain.frame_count() - 1;
+  for (size_t j = 0; j < f.data.skeleton.size(); ++j) {
+    EXPECT_LT(rotation_distance_deg(plain.frame_rotations(0)[j], result->motion.frame_rotations(0)[j]), 1e-3f);
+    EXPECT_LT(rotation_distance_deg(plain.frame_rotations(last)[j], result->motion.frame_rotations(last)[j]), 1e-3f);
+    const bool arm = int(j) == f.data.arm.upper_arm || int(j) == f.data.arm.forearm || int(j) == f.data.arm.hand;
+    if (!arm) {
+      EXPECT_LT(rotation_distance_deg(plain.frame_rotations(f.data.stroke_frame)[j],
+                                      result->motion.frame_rotations(f.data.stroke_frame)[j]), 1e-3f)
+          << f.data.skeleton.joint_names[j];
+    }
+  }
+}
+
+TEST(InverseBlending, WorksInCentimetresWithoutFingers) {
+  const Fixture f = make(12, false, 100.0f);
+  SolveOptions options;
+  options.units_per_metre = 100.0f;
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> az(-60.0f, 10.0f), el(-20.0f, 30.0f);
+  for (int i = 0; i < 20; ++i) {
+    const glm::vec3 target = f.cluster.shoulder_at_stroke + 200.0f * test::direction(az(rng), el(rng));
+    auto result = solve(f.cluster, target, options);
+    ASSERT_TRUE(result.ok());
+    ASSERT_EQ(result->status, SolveStatus::Ok) << result->reason;
+    const PointingError e = pointing_error(stroke_ray(f, result->motion), target);
+    EXPECT_LT(e.distance * 10.0f, 0.1f);  // cm -> mm
+    EXPECT_NEAR(result->final_error_mm, e.distance * 10.0f, 1e-2f);
+  }
+}
+
+TEST(InverseBlending, EyesOriginMovesTheConeApexToTheHead) {
+  const Fixture f = make();
+  SolveOptions options;
+  options.origin = ConeOrigin::Eyes;
+  const glm::vec3 target = f.cluster.head_at_stroke + 2.0f * test::direction(-30, 0);
+  auto result = solve(f.cluster, target, options);
+  ASSERT_TRUE(result.ok());
+  EXPECT_LT(glm::length(result->cone_apex - f.cluster.head_at_stroke), 1e-6f);
+  EXPECT_EQ(result->status, SolveStatus::Ok) << result->reason;
+}
+
+TEST(InverseBlendingFailures, NoExampleTowardsTheTargetNamesTheDirection) {
+  const Fixture f = make();
+  // Every example points to the right or ahead; the far left and high has none.
+  const glm::vec3 target = f.cluster.shoulder_at_stroke + 2.0f * test::direction(100, 50);
+  auto result = solve(f.cluster, target);
+  ASSERT_TRUE(result.ok());
+  EXPECT_EQ(result->status, SolveStatus::InsufficientExamples);
+  EXPECT_NE(result->reason.find("left-high"), std::string::npos) << result->reason;
+  EXPECT_NE(result->reason.find("demonstrate more gestures towards left-high"), std::string::npos);
+}
+
+TEST(InverseBlendingFailures, WidenedConeIsReported) {
+  const Fixture f = make();
+  SolveOptions options;
+  options.cone_half_angle_deg = 2.0f;  // narrower than the gaps between examples
+  options.cone_widen_step_deg = 2.0f;
+  const glm::vec3 target = f.cluster.shoulder_at_stroke + 2.0f * test::direction(-25, 20);
+  auto result = solve(f.cluster, target, options);
+  ASSERT_TRUE(result.ok());
+  EXPECT_EQ(result->status, SolveStatus::Ok) << result->reason;
+  EXPECT_TRUE(result->cone_widened);
+  EXPECT_GT(result->cone_half_angle_deg, 2.0f);
+  EXPECT_NE(result->reason.find("widened"), std::string::npos);
+}
+
+TEST(InverseBlendingFailures, TranslatingTheWristOutOfReachIsUnreachable) {
+  const Fixture f = make();
+  SolveOptions options;
+  options.aim = AimMode::Translate;  // keeps q_b: a far target off the blend's ray needs a long shift
+  options.iterate = false;
+  options.cone_half_angle_deg = 5.0f;
+  const glm::vec3 target = f.cluster.shoulder_at_stroke + 4.0f * test::direction(-45, 28);
+  auto result = solve(f.cluster, target, options);
+  ASSERT_TRUE(result.ok());
+  ASSERT_GT(result->blend_error_mm, 100.0f) << "the test needs a blend that misses by a lot";
+  EXPECT_EQ(result->status, SolveStatus::Unreachable);
+  EXPECT_GT(result->final_error_mm, options.tolerance_mm);
+  EXPECT_NE(result->reason.find("misses it by"), std::string::npos) << result->reason;
+}
+
+TEST(InverseBlendingFailures, TargetAtTheOriginIsUnreachable) {
+  const Fixture f = make();
+  auto result = solve(f.cluster, f.cluster.shoulder_at_stroke);
+  ASSERT_TRUE(result.ok());
+  EXPECT_EQ(result->status, SolveStatus::Unreachable);
+  EXPECT_FALSE(result->reason.empty());
+}
+
+TEST(InverseBlendingFailures, BadInputIsAnErrorNamingTheField) {
+  const Fixture f = make(3);
+  auto nan = solve(f.cluster, glm::vec3(std::nanf(""), 0, 0));
+  ASSERT_FALSE(nan.ok());
+  EXPECT_NE(nan.error().message.find("target"), std::string::npos);
+  // Examples that are not time-aligned.
+  test::SyntheticCluster data = test::make_cluster(2);
+  data.motions[1].resize(60, data.skeleton.size());
+  auto prepared = prepare_cluster(data.skeleton, data.arm, data.pointers(), data.stroke_frame);
+  ASSERT_FALSE(prepared.ok());
+  EXPECT_NE(prepared.error().message.find("time-aligned"), std::string::npos);
+  ArmJoints broken = data.arm;
+  broken.forearm = test::kHead;
+  auto bad_arm = prepare_cluster(data.skeleton, broken, {&data.motions[0]}, 10);
+  ASSERT_FALSE(bad_arm.ok());
+  EXPECT_NE(bad_arm.error().message.find("forearm"), std::string::npos);
+}
+
+TEST(InverseBlending, CustomIkSolverIsUsed) {
+  const Fixture f = make(6);
+  int calls = 0;
+  SolveOptions options;
+  options.ik = [&calls](const ArmIkRequest& request) {
+    ++calls;
+    return solve_arm_keep_swivel(request);
+  };
+  auto result = solve(f.cluster, f.cluster.shoulder_at_stroke + 2.0f * test::direction(-30, 5), options);
+  ASSERT_TRUE(result.ok());
+  EXPECT_EQ(calls, result->iterations + 1);  // each iteration plus the final correction
+}
+
+}  // namespace
+}  // namespace dx::blend
