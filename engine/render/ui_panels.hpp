@@ -1,0 +1,28 @@
+#pragma once
+// The standard ImGui panels: object list (click to select), debug-layer toggles, frame info.
+// Used by `deixis run` in the window and by `deixis render --ui` offscreen.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "deixis/render/scene.hpp"
+
+namespace dx::render {
+
+struct UiState {
+  std::string device;          // shown in the info panel
+  float frame_ms = 0.0f;       // shown when > 0
+  bool playing = true;         // animation play/pause (viewer)
+  double time_s = 0.0;         // animation time (viewer shows it)
+  // Called when the user picks an object in the list (or -1 to clear); the viewer routes
+  // clicks in the view here too.
+  std::function<void(int object)> on_select;
+  // Extra panels from features (pointing, gestures): each is called inside the ImGui frame
+  // and may open its own ImGui::Begin/End window.
+  std::vector<std::function<void()>> extra_panels;
+};
+
+// Draws the panels; edits scene.selected (through on_select when set) and scene.debug.enabled.
+void draw_panels(Scene& scene, UiState& state);
+
+}  // namespace dx::render
