@@ -57,6 +57,35 @@ int argmax(const std::vector<float>& v, int lo, int hi) {
   return best;
 }
 
+// Sub-frame time (in frames) where the wrist velocity along the outward direction (start ->
+// frame `near`) turns from outward to inward, searched within `radius` frames of `near` and
+// inside (lo, hi); -1 when it does not turn there (the hand slows and goes on sideways).
+double velocity_reversal(std::span<const glm::vec3> p, int near, int radius, int lo, int hi) {
+  const glm::vec3 out = p[near] - p[0];
+  if (glm::length(out) <= 0.0f) return -1.0;
+  const glm::vec3 u = glm::normalize(out);
+  const int n = static_cast<int>(p.size());
+  auto radial = [&](int i) {  // 3-frame average of the central-difference velocity along u
+    double sum = 0.0;
+    int count = 0;
+    for (int k = std::max(1, i - 1); k <= std::min(n - 2, i + 1); ++k, ++count)
+      sum += glm::dot(p[k + 1] - p[k - 1], u);
+    return count ? sum / count : 0.0;
+  };
+  double best = -1.0, best_distance = 1e9;
+  for (int i = std::max(lo, near - radius); i < std::min(hi, near + radius); ++i) {
+    const double a = radial(i), b = radial(i + 1);
+    if (a > 0.0 && b <= 0.0) {
+      const double t = i + a / (a - b);
+      if (std::fabs(t - near) < best_distance) {
+        best = t;
+        best_distance = std::fabs(t - near);
+      }
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 bool DetectStrokeJob::Validate() const {
@@ -72,7 +101,7 @@ bool DetectStrokeJob::Run() const {
   if (!Validate()) return fail(fmt::format("invalid input ({} frames, frame rate {})", wrist_positions.size(), frame_rate));
   const int n = static_cast<int>(wrist_positions.size());
   const int window = options.window | 1;  // odd
-  std::vector<float> speed = moving_average(median_filter(raw_speed(wrist_positions, frame_rate), window), window);
+  const std::vector<float> speed = moving_average(median_filter(raw_speed(wrist_positions, frame_rate), window), window);
   if (out_speed) *out_speed = speed;
 
   // The extreme of the gesture: the wrist farthest from where it started.
@@ -109,23 +138,33 @@ bool DetectStrokeJob::Run() const {
                             "(slowest {:.3g}/s, peaks {:.3g}/s and {:.3g}/s)",
                             result.stroke_speed, result.outward_peak_speed, result.return_peak_speed));
 
-  // A hold: the hand arrives, stays, then returns. The stroke is the arrival, the first frame
-  // of the slow run around the minimum (within 5% of the speed range), so examples with
-  // holds of different lengths align on the moment the hand reaches the target.
+  // A hold: the hand arrives, stays, then returns. When the slow run around the minimum
+  // (within 5% of the speed range) lasts at least two filter windows, the stroke is its first
+  // frame, so examples with holds of different lengths align on the moment the hand reaches
+  // the target; the minimum inside a hold is only noise.
   const float plateau = result.stroke_speed + 0.05f * (smaller_peak - result.stroke_speed);
-  int arrival = stroke;
-  while (arrival - 1 > lo && speed[arrival - 1] <= plateau) --arrival;
-  // Sub-frame refinement of a sharp minimum: vertex of the parabola through its neighbours.
-  double offset = 0.0;
-  if (arrival != stroke) {
-    stroke = arrival;
-    result.stroke_frame = stroke;
+  int run_start = stroke, run_end = stroke;
+  while (run_start - 1 > lo && speed[run_start - 1] <= plateau) --run_start;
+  while (run_end + 1 < hi && speed[run_end + 1] <= plateau) ++run_end;
+  const bool hold = run_end - run_start + 1 >= 2 * std::max(window, 3);
+  // The filters move a minimum towards the slower side when the hand arrives faster than it
+  // leaves (or the reverse). Where the hand turns back, its velocity along the outward
+  // direction changes sign: take that zero crossing near the minimum, linearly interpolated.
+  const double reversal = hold ? -1.0 : velocity_reversal(wrist_positions, stroke, std::max(1, window / 2), lo, hi);
+  double position = stroke;
+  if (hold) {
+    position = stroke = run_start;
+  } else if (reversal >= 0.0) {
+    position = reversal;
+    stroke = int(std::lround(reversal));
   } else if (stroke > lo && stroke < hi) {
+    // No reversal (the hand slows and goes on): vertex of the parabola through the minimum.
     const double a = speed[stroke - 1], b = speed[stroke], c = speed[stroke + 1];
     const double curvature = a - 2.0 * b + c;
-    if (a > b && c > b && curvature > 0.0) offset = std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5);
+    if (a > b && c > b && curvature > 0.0) position += std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5);
   }
-  result.stroke_time_s = (stroke + offset) / frame_rate;
+  result.stroke_frame = stroke;
+  result.stroke_time_s = position / frame_rate;
   *out_result = result;
   return true;
 }

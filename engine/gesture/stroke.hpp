@@ -8,10 +8,13 @@
 //      `window` frames, so mocap jitter and single-frame spikes do not make false minima;
 //   3. the extreme: the frame where the wrist is farthest from its start position;
 //   4. outward peak = fastest frame before the extreme, return peak = fastest after it;
-//   5. stroke = the slowest frame between the two peaks; when the hand holds there (a run of
-//      frames within 5% of the speed range above the minimum), the first frame of that run:
-//      the moment the hand arrives. A sharp minimum is refined to a sub-frame time by a
-//      parabola through its neighbours.
+//   5. stroke = the slowest frame between the two peaks. Refined to a sub-frame time where
+//      the wrist velocity along the outward direction turns from outward to inward (within
+//      half a window of the minimum), because the filters shift a minimum towards the slower
+//      side when the hand arrives faster than it leaves; a parabola through the minimum when
+//      there is no such reversal. When the hand holds (a run of at least two windows of frames
+//      within 5% of the speed range above the minimum), the first frame of that run: the moment
+//      the hand arrives, not a noise minimum inside the hold.
 // Refused, with a reason, when no clear stroke exists: the wrist barely moves
 // (`min_extent`), it never comes back (`min_return`: monotonic motion), or the speed does not
 // drop clearly between the two peaks (`max_pause`). Thresholds are relative to the arm
