@@ -28,8 +28,10 @@ long declared_frames(const std::string& text) {
   return at == std::string::npos ? -1 : std::stol(text.substr(at + 7, 32));
 }
 
+// Angle of a^-1 b from its vector part: precise for small angles, unlike acos of the dot product.
 float angle_deg(const glm::quat& a, const glm::quat& b) {
-  return degrees(2.0f * std::acos(std::min(1.0f, std::abs(glm::dot(a, b)))));
+  const glm::quat d = glm::conjugate(glm::normalize(a)) * glm::normalize(b);
+  return degrees(2.0f * std::asin(std::min(1.0f, glm::length(glm::vec3(d.x, d.y, d.z)))));
 }
 
 TEST(BvhImport, BandaiCapturesHave22JointsSixChannelsAt30Fps) {
