@@ -37,9 +37,12 @@ double rotation_angle(const dquat& q) {
   return 2.0 * std::atan2(v, std::fabs(q.w));
 }
 
+// Into (-pi, pi]. The inputs are at most a few turns off, so a loop beats std::remainder.
 double wrap_angle(double a) {
-  a = std::remainder(a, 2.0 * kPiD);
-  return a <= -kPiD ? a + 2.0 * kPiD : a;
+  if (!std::isfinite(a)) return 0.0;
+  while (a > kPiD) a -= 2.0 * kPiD;
+  while (a <= -kPiD) a += 2.0 * kPiD;
+  return a;
 }
 
 // Similarity transform (rotation, uniform scale, translation) in double: joint frames.
@@ -72,7 +75,7 @@ Frame frame_of_matrix(const glm::mat4& m) {
 }
 
 // Model frame of the shoulder's parent: FK over the ancestors only.
-Frame shoulder_parent_frame(const ArmChain& chain, std::span<const glm::quat> local_rotations,
+[[gnu::flatten]] Frame shoulder_parent_frame(const ArmChain& chain, std::span<const glm::quat> local_rotations,
                             const glm::vec3& root_translation, const glm::mat4* root_matrix) {
   const Skeleton& skeleton = *chain.skeleton;
   Frame frame = root_matrix ? frame_of_matrix(*root_matrix) : Frame{};
@@ -119,14 +122,14 @@ dquat frame_rotation(const dvec3& a1, const dvec3& b1, const dvec3& a2, const dv
   return glm::normalize(glm::quat_cast(f2 * glm::transpose(f1)));
 }
 
-// Twist angle of q about unit `axis` and the angle of the remaining swing (radians).
+// Twist angle of q about unit `axis` and (when `swing` is given) the angle of the remaining
+// swing, radians. With q = swing * twist, the swing's scalar part is |(q.w, p)|, so the swing
+// angle needs no quaternion product.
 void swing_twist_angles(dquat q, const dvec3& axis, double* swing, double* twist) {
   if (q.w < 0.0) q = -q;
   const double p = q.x * axis.x + q.y * axis.y + q.z * axis.z;
   *twist = wrap_angle(2.0 * std::atan2(p, q.w));
-  const double n = std::sqrt(p * p + q.w * q.w);
-  const dquat tw = n > 1e-15 ? dquat(q.w / n, axis.x * p / n, axis.y * p / n, axis.z * p / n) : dquat(1, 0, 0, 0);
-  *swing = rotation_angle(q * glm::conjugate(tw));
+  if (swing) *swing = 2.0 * std::acos(std::min(1.0, std::sqrt(p * p + q.w * q.w)));
 }
 
 double excess(double value, double lo, double hi) { return std::max({0.0, lo - value, value - hi}); }
@@ -143,12 +146,11 @@ dvec3 swing_cone_centre(const ArmChain& chain, const ArmLimits& limits) {
   return glm::normalize(c);
 }
 
-Angles measure(const ArmChain& chain, const dvec3& centre, const dquat& qs, double flexion, const dquat& qw) {
+[[gnu::flatten]] Angles measure(const ArmChain& chain, const dvec3& centre, const dquat& qs, double flexion, const dquat& qw) {
   Angles a{};
   const dvec3 arm = qs * (chain.upper / chain.upper_length);
   a.shoulder_swing = std::acos(std::clamp(glm::dot(arm, centre), -1.0, 1.0));
-  double unused;
-  swing_twist_angles(glm::conjugate(chain.rest_shoulder) * qs, chain.upper / chain.upper_length, &unused,
+  swing_twist_angles(glm::conjugate(chain.rest_shoulder) * qs, chain.upper / chain.upper_length, nullptr,
                      &a.shoulder_twist);
   a.flexion = flexion;
   swing_twist_angles(glm::conjugate(chain.rest_wrist) * qw, chain.wrist_axis, &a.wrist_swing, &a.wrist_twist);
@@ -185,11 +187,11 @@ struct Solve {
   dquat wrist_reference;
   double flexion;
 
-  dquat shoulder_at(double swivel) const {
+  [[gnu::flatten]] dquat shoulder_at(double swivel) const {
     const dvec3 e = std::cos(swivel) * reference + std::sin(swivel) * glm::cross(axis, reference);
     return frame_rotation(wrist_dir_sh, elbow_dir_sh, axis, e);
   }
-  dquat wrist_for(const dquat& shoulder) const {
+  [[gnu::flatten]] dquat wrist_for(const dquat& shoulder) const {
     if (!use_goal_rotation) return wrist_reference;
     return glm::normalize(glm::conjugate(shoulder * elbow) * goal_b);
   }
@@ -217,7 +219,7 @@ double search_swivel(const Solve& s, const dvec3& centre, const ArmLimits& limit
       if (v > 0.0) continue;
       valid[side] = true;
       double bad = candidates[side] + (side == 0 ? -step : step), good = candidates[side];
-      for (int k = 0; k < 30; ++k) {
+      for (int k = 0; k < 22; ++k) {  // 5 degrees / 2^22: about 2e-8 rad
         const double mid = 0.5 * (bad + good);
         (violation_at(s, centre, limits, mid) > 0.0 ? bad : good) = mid;
       }
@@ -414,7 +416,8 @@ bool ArmIkJob::Validate() const {
   return chain && chain->skeleton && output && local_rotations.size() >= chain->skeleton->size();
 }
 
-bool ArmIkJob::Run() const {
+// flatten: inline the GLM double-precision helpers into the hot path (about 25% of a solve).
+[[gnu::flatten]] bool ArmIkJob::Run() const {
   if (!Validate()) return false;
   const ArmChain& c = *chain;
   const ArmJoints& j = c.joints;
@@ -515,7 +518,7 @@ bool ArmIkJob::Run() const {
   return true;
 }
 
-float extract_swivel(const ArmChain& chain, std::span<const glm::quat> local_rotations, glm::vec3 root_translation,
+[[gnu::flatten]] float extract_swivel(const ArmChain& chain, std::span<const glm::quat> local_rotations, glm::vec3 root_translation,
                      const glm::mat4* root_matrix) {
   if (!chain.skeleton || local_rotations.size() < chain.skeleton->size()) return 0.0f;
   const Frame parent = shoulder_parent_frame(chain, local_rotations, root_translation, root_matrix);
