@@ -6,10 +6,7 @@
 
 #include "deixis/anim/fk.hpp"
 
-#if __has_include("deixis/anim/humanoid.hpp")
 #include "deixis/anim/humanoid.hpp"
-#define DEIXIS_GESTURE_HAS_HUMANOID 0  // switched on once its API is confirmed
-#endif
 
 namespace dx {
 
@@ -170,14 +167,47 @@ Result<ArmChain> check_chain(const Skeleton& skeleton, ArmChain chain, Arm arm) 
 
 }  // namespace
 
-Result<ArmChain> find_arm_chain(const Skeleton& skeleton, Arm arm) {
-  auto chain = find_arm_chain_by_names(skeleton, arm);
-  if (!chain) return chain.error();
-  return check_chain(skeleton, *chain, arm);
+Result<ArmChain> find_arm_chain(const Skeleton& skeleton, Arm arm, const HumanoidOptions& humanoid) {
+  // Humanoid roles first (VRM data, mapping files, the shared name matcher); the local name
+  // patterns fill any arm role it leaves out, e.g. on a skeleton with no legs.
+  ArmChain chain;
+  const std::string side = arm_name(arm);
+  if (auto mapping = map_humanoid(skeleton, humanoid)) {
+    auto role = [&](const char* suffix) { return mapping->joint(side + suffix).value_or(-1); };
+    chain.shoulder = role("Shoulder");
+    chain.upper_arm = role("UpperArm");
+    chain.lower_arm = role("LowerArm");
+    chain.hand = role("Hand");
+    chain.index_proximal = role("IndexProximal");
+    chain.index_intermediate = role("IndexIntermediate");
+    chain.index_distal = role("IndexDistal");
+  } else if (!humanoid.mapping_file.empty() || !humanoid.vrm_extension_json.empty()) {
+    return mapping.error();
+  }
+  if (chain.upper_arm < 0 || chain.lower_arm < 0 || chain.hand < 0 || chain.index_distal < 0) {
+    auto named = find_arm_chain_by_names(skeleton, arm);
+    if (!named) {
+      if (chain.upper_arm < 0 || chain.lower_arm < 0 || chain.hand < 0) return named.error();
+    } else {
+      auto fill = [](int& slot, int value) {
+        if (slot < 0) slot = value;
+      };
+      fill(chain.shoulder, named->shoulder);
+      fill(chain.upper_arm, named->upper_arm);
+      fill(chain.lower_arm, named->lower_arm);
+      fill(chain.hand, named->hand);
+      fill(chain.index_proximal, named->index_proximal);
+      fill(chain.index_intermediate, named->index_intermediate);
+      fill(chain.index_distal, named->index_distal);
+      fill(chain.index_tip, named->index_tip);
+    }
+  }
+  return check_chain(skeleton, chain, arm);
 }
 
-Result<PointerRig> make_pointer_rig(const Skeleton& skeleton, Arm arm, const PointingOptions& options) {
-  auto chain = find_arm_chain(skeleton, arm);
+Result<PointerRig> make_pointer_rig(const Skeleton& skeleton, Arm arm, const PointingOptions& options,
+                                    const HumanoidOptions& humanoid) {
+  auto chain = find_arm_chain(skeleton, arm, humanoid);
   if (!chain) return chain.error();
   PointerRig rig;
   rig.chain = *chain;

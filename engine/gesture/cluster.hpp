@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "deixis/anim/humanoid.hpp"
 #include "deixis/anim/motion.hpp"
 #include "deixis/anim/skeleton.hpp"
 #include "deixis/core/error.hpp"
@@ -35,8 +36,11 @@ struct ArmChain {
   int index_tip = -1;           // an end joint below index_distal, -1 when absent
   bool has_index_finger() const { return index_proximal >= 0 && index_distal >= 0; }
 };
-// Fails, naming the missing role, when the skeleton has no such arm.
-Result<ArmChain> find_arm_chain(const Skeleton& skeleton, Arm arm);
+// By map_humanoid (engine/anim/humanoid.hpp); arm roles it leaves out come from local name
+// patterns (UpperArm_R, RightForeArm, Index2R...). Optional joints that do not hang below
+// the hand are dropped; an index tip is an only child of the distal joint. Fails, naming the
+// missing role, when the skeleton has no such arm.
+Result<ArmChain> find_arm_chain(const Skeleton& skeleton, Arm arm, const HumanoidOptions& humanoid = {});
 
 // How the pointing ray is found on a skeleton.
 struct PointingOptions {
@@ -76,7 +80,8 @@ struct PointerRig {
   // the index proximal joint to the tip. Hand axis: direction = hand rotation * axis.
   PointingFrame evaluate(std::span<const glm::mat4> model) const;
 };
-Result<PointerRig> make_pointer_rig(const Skeleton& skeleton, Arm arm, const PointingOptions& options = {});
+Result<PointerRig> make_pointer_rig(const Skeleton& skeleton, Arm arm, const PointingOptions& options = {},
+                                    const HumanoidOptions& humanoid = {});
 
 // FK of `motion` sampled at `time_s`, then the rig's pointing frame.
 PointingFrame pointing_at(const Skeleton& skeleton, const PointerRig& rig, const Motion& motion, double time_s);
