@@ -64,7 +64,9 @@ Ray pointer_ray(const Skeleton& skeleton, const ArmJoints& arm, std::span<const 
   // the hand's own frame, is the hand's axis; it turns with the wrist.
   const Transform& rest = skeleton.rest_local[arm.hand];
   const float forearm_length = glm::length(rest.translation);
-  const glm::vec3 axis_local = glm::inverse(rest.rotation) * (rest.translation / forearm_length);
+  const glm::vec3 axis_local = glm::length(arm.hand_axis) > 0.0f
+                                   ? glm::normalize(arm.hand_axis)
+                                   : glm::inverse(rest.rotation) * (rest.translation / forearm_length);
   const glm::quat hand_rotation = rotation_of(model[arm.hand]);
   ray.direction = glm::normalize(hand_rotation * axis_local);
   const float offset = tip_offset < 0.0f ? 0.75f * forearm_length : tip_offset;

@@ -36,6 +36,7 @@ struct ArmJoints {
   int pointer_base = -1;  // optional: an index-finger joint; with pointer_tip it gives the ray
   int pointer_tip = -1;   // optional: the index fingertip joint (a descendant of hand)
   int head = -1;          // optional: origin of the "eyes" cone
+  glm::vec3 hand_axis{0.0f};  // no finger: the pointing axis in the hand's frame; zero = bone axis
 
   bool has_finger() const { return pointer_base >= 0 && pointer_tip >= 0; }
   // Names the missing or inconsistent joint.
