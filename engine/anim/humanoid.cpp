@@ -239,7 +239,15 @@ void match_limbs(Matcher& m, JointNameParts::Side side) {
   // "Palm2" stands in for the hand in rigs without a wrist joint (RobotExpressive).
   m.try_assign(r("hand"), m.find(side, {"hand", "wrist", "palm", "palm2", "carpal"}, m.below(r("lowerArm"))));
 
-  m.try_assign(r("upperLeg"), m.find(side, {"upperleg", "upleg", "thigh", "femur", "hip"}, m.below("hips")));
+  auto upper_leg = m.find(side, {"upperleg", "upleg", "thigh", "femur", "hip"}, m.below("hips"));
+  if (!upper_leg) {
+    // "Leg" is the thigh in rigs that name the shin separately (Leg > Knee > Ankle); in Mixamo
+    // (UpLeg > Leg > Foot) it is the lower leg.
+    auto leg = m.find(side, {"leg"}, m.below("hips"));
+    auto shin = m.find(side, {"lowerleg", "calf", "shin", "knee", "lowleg", "loleg", "crus"}, [](int) { return true; });
+    if (leg && shin && m.is_ancestor(*leg, *shin)) upper_leg = leg;
+  }
+  m.try_assign(r("upperLeg"), upper_leg);
   m.try_assign(r("lowerLeg"), m.find(side, {"lowerleg", "leg", "calf", "shin", "knee", "lowleg", "loleg", "crus"}, m.below(r("upperLeg"))));
   m.try_assign(r("foot"), m.find(side, {"foot", "ankle"}, m.below(r("lowerLeg"))));
   m.try_assign(r("toes"), m.find(side, {"toes", "toe", "toebase", "ball", "toesbase"}, m.below(r("foot"))));
@@ -395,6 +403,21 @@ Status match_vrm(Matcher& m, const HumanoidOptions& options) {
   return {};
 }
 
+// Model::extras["vrm_human_bones"]: bone -> joint name, node indices already resolved.
+Status match_vrm_resolved(Matcher& m, const HumanoidOptions& options) {
+  const nlohmann::json bones = nlohmann::json::parse(options.vrm_human_bones_json, nullptr, false);
+  if (bones.is_discarded() || !bones.is_object()) return make_error("VRM human bones: not a JSON object");
+  for (const auto& [bone, value] : bones.items()) {
+    const std::string role = options.vrm_version == "0" ? vrm0_to_vrm1(bone) : bone;
+    if (!is_humanoid_role(role) || m.role(role)) continue;  // unknown (newer spec) or set by the mapping file
+    if (!value.is_string()) return make_error("VRM human bones: /{}: expected a joint name", bone);
+    const auto joint = m.skeleton.find(value.get<std::string>());
+    if (!joint) return make_error("VRM human bones: /{}: no joint named '{}'", bone, value.get<std::string>());
+    if (!m.used.contains(*joint)) m.assign(role, *joint);
+  }
+  return {};
+}
+
 // ---- Mapping file ------------------------------------------------------------------------
 
 Status apply_mapping_file(Matcher& m, const std::string& path, std::set<std::string>& unmapped) {
@@ -466,6 +489,14 @@ JointNameParts parse_joint_name(std::string_view name) {
   return parts;
 }
 
+HumanoidOptions humanoid_options_from_extras(const std::map<std::string, std::string>& extras) {
+  HumanoidOptions options;
+  if (auto it = extras.find("vrm_human_bones"); it != extras.end()) options.vrm_human_bones_json = it->second;
+  if (auto it = extras.find("vrm_version"); it != extras.end()) options.vrm_version = it->second;
+  if (auto it = extras.find("vrm_humanoid"); it != extras.end()) options.vrm_extension_json = it->second;
+  return options;
+}
+
 std::optional<int> HumanoidMapping::joint(std::string_view role) const {
   auto it = roles.find(std::string(role));
   if (it == roles.end()) return std::nullopt;
@@ -494,7 +525,10 @@ Result<HumanoidMapping> map_humanoid(const Skeleton& skeleton, const HumanoidOpt
   if (!options.mapping_file.empty()) {
     if (Status s = apply_mapping_file(m, options.mapping_file, unmapped); !s) return s.error();
   }
-  if (!options.vrm_extension_json.empty()) {
+  if (!options.vrm_human_bones_json.empty()) {
+    if (Status s = match_vrm_resolved(m, options); !s) return s.error();
+    mapping.source = "vrm";
+  } else if (!options.vrm_extension_json.empty()) {
     if (Status s = match_vrm(m, options); !s) return s.error();
     mapping.source = "vrm";
   } else {

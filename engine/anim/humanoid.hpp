@@ -28,7 +28,17 @@ struct HumanoidOptions {
   // glTF node index -> node name, used to resolve the VRM extension's node indices to joints
   // by name. Empty: a node index is taken as the joint index.
   std::vector<std::string> node_names;
+  // The VRM human bones already resolved to joint names (the glTF importer's
+  // Model::extras["vrm_human_bones"]: JSON object bone -> joint name) and the VRM version
+  // ("0" or "1", Model::extras["vrm_version"]; VRM 0.x thumb names are converted). When set,
+  // used instead of vrm_extension_json.
+  std::string vrm_human_bones_json;
+  std::string vrm_version;
 };
+
+// Options for a model loaded by dx::load_gltf: pass Model::extras (the "vrm_human_bones",
+// "vrm_version" and "vrm_humanoid" entries are used when present).
+HumanoidOptions humanoid_options_from_extras(const std::map<std::string, std::string>& extras);
 
 struct HumanoidMapping {
   std::map<std::string, int> roles;          // role -> joint index
