@@ -3,6 +3,7 @@
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(blend_tests ${sources})
 target_link_libraries(blend_tests PRIVATE ${DEIXIS_TEST_LIBS} deixis_inverse_blending deixis_test_support
+                                          $<TARGET_NAME_IF_EXISTS:deixis_blend_source>
                                           GTest::gtest_main GTest::gmock)
 if(TARGET inverse_blending)
   add_dependencies(blend_tests inverse_blending)

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <time.h>
+
 #include "deixis/core/quat.hpp"
 #include "deixis/inverse_blending/inverse_blending.hpp"
 
@@ -139,6 +141,12 @@ void update_weights(const PreparedCluster& cluster, std::span<const glm::quat> i
     for (size_t i = 0; i < n; ++i) weights[i] -= step * gradient[i];
     project_to_simplex(weights, support);
   }
+}
+
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
 }
 
 float to_mm(float units, const SolveOptions& options) { return units / options.units_per_metre * 1000.0f; }
@@ -286,6 +294,7 @@ bool InverseBlendJob::Validate() const {
 bool InverseBlendJob::Run() const {
   if (!Validate()) return false;
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = thread_cpu_ms();
   const PreparedCluster& c = *cluster;
   const size_t n = c.motions.size();
   SolveResult& result = *out;
@@ -296,6 +305,7 @@ bool InverseBlendJob::Run() const {
   result.cone_apex = apex;
   auto finish = [&] {
     result.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    result.solve_cpu_ms = thread_cpu_ms() - cpu_start;
     return true;
   };
   if (glm::length(target - apex) < 1e-6f * options.units_per_metre) {

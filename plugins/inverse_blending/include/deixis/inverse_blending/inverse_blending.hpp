@@ -260,7 +260,8 @@ struct SolveResult {
   float max_correction_deg = 0.0f;  // largest IK change to a joint at the stroke
   Ray final_ray;                    // model space, at the stroke
   Motion motion;                    // the synthesized gesture
-  double solve_ms = 0.0;
+  double solve_ms = 0.0;             // wall clock
+  double solve_cpu_ms = 0.0;         // this thread's CPU time (robust on a loaded machine)
 };
 
 // Synthesizes the gesture towards `target` (model space, skeleton units). An invalid cluster

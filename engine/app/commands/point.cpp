@@ -1,0 +1,223 @@
+// `deixis point`: synthesize a pointing gesture towards a target by inverse blending of a
+// demonstrated cluster (plugins/inverse_blending, docs/inverse_blending.md).
+//   point (--scenario FILE --target OBJECT | --at X,Y,Z) [--db FILE] [--cluster NAME]
+//         [--arm auto|right|left] [--origin shoulder|eyes] [--cone DEG] [--ik SOLVER]
+//         [--json] [--out FILE.glb] [--render FILE.png]
+// Exit codes: 0 status ok, 1 unreachable / insufficient_examples / failure, 2 bad usage.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "deixis/app/command.hpp"
+#include "deixis/asset/gltf_export.hpp"
+#include "deixis/asset/gltf_import.hpp"
+#include "deixis/inverse_blending/cluster_source.hpp"
+#include "deixis/inverse_blending/limited_ik.hpp"
+
+#include "deixis/asset/scenario.hpp"
+
+namespace dx::app {
+namespace {
+
+using blend::ArmIkSolver;
+using blend::ClusterSource;
+using blend::SolveOptions;
+using blend::SolveResult;
+
+struct PointJob {
+  std::string scenario = "content/scenarios/default.json";
+  std::string target;
+  std::string at;
+  std::string db = "content/gestures/default.db";
+  std::string cluster = "point";
+  std::string arm = "auto";
+  std::string origin = "shoulder";
+  std::string ik = "auto";
+  float cone_deg = 25.0f;
+  std::string character = "content/characters/trainer.glb";
+  std::string out;
+  std::string render;
+  bool json = false;
+
+  int Run() const;
+};
+
+int fail(const std::string& message, int code = kExitFailed) {
+  print_error(message);
+  return code;
+}
+
+Result<glm::vec3> parse_point(const std::string& text) {
+  std::stringstream in(text);
+  glm::vec3 p;
+  char c1 = 0, c2 = 0;
+  in >> p.x >> c1 >> p.y >> c2 >> p.z;
+  const bool parsed = bool(in) && c1 == ',' && c2 == ',';
+  in >> std::ws;
+  if (!parsed || !in.eof() || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+    return make_error("--at '{}': expected X,Y,Z in metres, e.g. 0.5,1.4,2", text);
+  return p;
+}
+
+// The target in world space and the character's placement (model -> world).
+struct TargetInfo {
+  glm::vec3 world{0.0f};
+  glm::mat4 placement{1.0f};
+  std::string object;
+};
+
+Result<TargetInfo> resolve_target(const PointJob& job) {
+  TargetInfo info;
+  const std::string scenario_path = resolve_content_path(job.scenario);
+  if (!job.at.empty()) {
+    auto p = parse_point(job.at);
+    if (!p) return p.error();
+    info.world = *p;
+  }
+  // The scenario places the trainer (and holds the objects); with --at and no scenario file
+  // the character stands at the origin.
+  const bool want_scenario = !job.target.empty() || std::filesystem::exists(scenario_path);
+  if (!want_scenario) return info;
+  auto scenario = load_scenario(scenario_path);
+  if (!scenario) return scenario.error();
+  info.placement = scenario->character.transform.matrix();
+  if (!job.target.empty()) {
+    const ScenarioObject* object = scenario->object(job.target);
+    if (!object) {
+      std::string names;
+      for (const ScenarioObject& o : scenario->objects)
+        if (o.selectable) names += (names.empty() ? "" : ", ") + o.name;
+      return make_error("{}: no object '{}' (objects: {})", scenario_path, job.target, names);
+    }
+    info.world = object->anchor_world();
+    info.object = job.target;
+  }
+  return info;
+}
+
+Result<ArmIkSolver> choose_ik(const std::string& name, const ClusterSource& source) {
+  if (name == "builtin") return ArmIkSolver{};
+  if (name == "limits" || name == "nolimits") return blend::make_limited_ik_solver(source.cluster.skeleton, source.joints, name == "limits");
+  if (name == "auto") {
+    if (!blend::have_limited_ik()) return ArmIkSolver{};
+    return blend::make_limited_ik_solver(source.cluster.skeleton, source.joints, false);
+  }
+  return make_error("--ik '{}': expected auto, builtin, limits or nolimits", name);
+}
+
+
+nlohmann::ordered_json result_json(const SolveResult& r, const ClusterSource& source) {
+  nlohmann::ordered_json weights = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < r.weights.size(); ++i)
+    if (r.weights[i] > 0.0f) weights.push_back({{"example", source.example_names[i]}, {"weight", r.weights[i]}});
+  return {{"status", blend::to_string(r.status)},
+          {"reason", r.reason},
+          {"arm", arm_name(source.arm)},
+          {"cluster", source.cluster.name + (source.mirrored ? " (mirrored)" : "")},
+          {"weights", weights},
+          {"iterations", r.iterations},
+          {"blend_error_mm", r.blend_error_mm},
+          {"blend_error_deg", r.blend_error_deg},
+          {"final_error_mm", r.final_error_mm},
+          {"final_error_deg", r.final_error_deg},
+          {"max_correction_deg", r.max_correction_deg},
+          {"solve_ms", r.solve_ms}};
+}
+
+Status write_gesture(const std::string& path, const std::string& character, const ClusterSource& source,
+                     const SolveResult& result) {
+  // The character's meshes come along when its skeleton is the cluster's (same joint count);
+  // else the file holds the skeleton and the animation only.
+  std::optional<Model> model;
+  const std::string character_path = resolve_content_path(character);
+  if (!character.empty() && std::filesystem::exists(character_path)) {
+    GltfImportOptions options;
+    options.load_animations = false;
+    if (auto loaded = load_gltf(character_path, options); loaded && loaded->skeleton.size() == source.cluster.skeleton.size())
+      model = std::move(*loaded);
+  }
+  Motion motion = result.motion;
+  motion.name = "point";
+  return save_gltf_animation(path, source.cluster.skeleton, {motion}, model ? &*model : nullptr);
+}
+
+int PointJob::Run() const {
+  if (at.empty() == target.empty()) return fail("give either --target OBJECT (with --scenario) or --at X,Y,Z", kExitUsage);
+  if (arm != "auto" && arm != "right" && arm != "left") return fail("--arm '" + arm + "': expected auto, right or left", kExitUsage);
+  if (origin != "shoulder" && origin != "eyes") return fail("--origin '" + origin + "': expected shoulder or eyes", kExitUsage);
+  if (!(cone_deg > 0.0f && cone_deg < 90.0f)) return fail("--cone: the half-angle must be in (0, 90) degrees", kExitUsage);
+  if (!render.empty())
+    return fail("--render: drawing the stroke frame is not available in this build (see docs/inverse_blending.md)");
+
+  auto target_info = resolve_target(*this);
+  if (!target_info) return fail(target_info.error().message);
+  const glm::vec3 model_target_m = glm::vec3(glm::inverse(target_info->placement) * glm::vec4(target_info->world, 1.0f));
+
+  // --arm auto: the arm on the target's side (+X is the character's left).
+  std::optional<Arm> wanted;
+  if (arm == "right") wanted = Arm::kRight;
+  if (arm == "left") wanted = Arm::kLeft;
+  if (arm == "auto") wanted = model_target_m.x > 0.0f ? Arm::kLeft : Arm::kRight;
+  auto source = blend::load_cluster_source(resolve_content_path(db), cluster, wanted);
+  if (!source) return fail(source.error().message);
+
+  SolveOptions options;
+  options.units_per_metre = (*source)->units_per_metre;
+  options.origin = origin == "eyes" ? blend::ConeOrigin::Eyes : blend::ConeOrigin::Shoulder;
+  options.cone_half_angle_deg = cone_deg;
+  options.tip_offset = (*source)->tip_offset;
+  auto solver = choose_ik(ik, **source);
+  if (!solver) return fail(solver.error().message, kExitUsage);
+  options.ik = *solver;
+  const glm::vec3 model_target = model_target_m * options.units_per_metre;
+  auto result = blend::solve((*source)->prepared, model_target, options);
+  if (!result) return fail(result.error().message);
+
+  if (!out.empty()) {
+    if (Status s = write_gesture(out, character, **source, *result); !s) return fail(s.message());
+  }
+  if (json) {
+    std::printf("%s\n", result_json(*result, **source).dump(2).c_str());
+  } else {
+    std::printf("%s with the %s arm (%s%s): %s\n", target_info->object.empty() ? "point" : ("point at " + target_info->object).c_str(),
+                arm_name((*source)->arm), (*source)->cluster.name.c_str(), (*source)->mirrored ? ", mirrored" : "",
+                blend::to_string(result->status));
+    if (!result->reason.empty()) std::printf("  %s\n", result->reason.c_str());
+    std::printf("  weights:");
+    for (size_t i = 0; i < result->weights.size(); ++i)
+      if (result->weights[i] > 0.0f) std::printf(" %s=%.3f", (*source)->example_names[i].c_str(), result->weights[i]);
+    std::printf("\n  iterations %d; blend error %.1f mm / %.2f deg; final error %.4f mm / %.4f deg; "
+                "max correction %.2f deg; %.3f ms\n",
+                result->iterations, result->blend_error_mm, result->blend_error_deg, result->final_error_mm,
+                result->final_error_deg, result->max_correction_deg, result->solve_ms);
+  }
+  return result->status == blend::SolveStatus::Ok ? kExitOk : kExitFailed;
+}
+
+void setup_point(CLI::App& root, AppContext& context) {
+  auto job = std::make_shared<PointJob>();
+  CLI::App* cmd = root.add_subcommand("point", "Synthesize a pointing gesture at a target by inverse blending");
+  cmd->add_option("--scenario", job->scenario, "Scenario with the target objects")->capture_default_str();
+  cmd->add_option("--target", job->target, "Object of the scenario to point at");
+  cmd->add_option("--at", job->at, "Point to point at, X,Y,Z in metres (world)");
+  cmd->add_option("--db", job->db, "Gesture database")->capture_default_str();
+  cmd->add_option("--cluster", job->cluster, "Cluster of pointing examples")->capture_default_str();
+  cmd->add_option("--arm", job->arm, "auto (the target's side), right or left")->capture_default_str();
+  cmd->add_option("--origin", job->origin, "Cone apex: shoulder or eyes")->capture_default_str();
+  cmd->add_option("--cone", job->cone_deg, "Cone half-angle, degrees")->capture_default_str();
+  cmd->add_option("--ik", job->ik, "Arm IK: auto, builtin, limits (humanoid joint limits) or nolimits")->capture_default_str();
+  cmd->add_option("--character", job->character, "Character whose meshes --out includes")->capture_default_str();
+  cmd->add_option("--out", job->out, "Write the gesture as a glTF animation (.glb/.gltf)");
+  cmd->add_option("--render", job->render, "Draw the stroke frame with cone and finger ray (PNG)");
+  cmd->add_flag("--json", job->json, "Print the result as JSON");
+  cmd->callback([job, &context] { context.exit_code = job->Run(); });
+}
+
+}  // namespace
+}  // namespace dx::app
+
+DEIXIS_COMMAND(point, dx::app::setup_point);
