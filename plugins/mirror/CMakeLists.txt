@@ -3,7 +3,7 @@
 # it as operation "motion.mirror".
 add_library(deixis_mirror STATIC motion_mirror.cpp)
 target_include_directories(deixis_mirror PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(deixis_mirror PUBLIC deixis_anim)
+target_link_libraries(deixis_mirror PUBLIC deixis_anim PRIVATE Eigen3::Eigen)  # anim: humanoid roles
 
 deixis_add_plugin(mirror SOURCES plugin.cpp LIBS deixis_mirror)
 target_link_options(mirror PRIVATE -Wl,--exclude-libs,ALL)

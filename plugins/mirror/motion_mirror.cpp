@@ -6,7 +6,10 @@
 #include <cmath>
 #include <optional>
 
+#include <Eigen/Dense>
+
 #include "deixis/anim/fk.hpp"
+#include "deixis/anim/humanoid.hpp"
 #include "deixis/core/quat.hpp"
 
 namespace dx {
@@ -44,11 +47,17 @@ std::vector<std::string> mirrored_names(const std::string& name) {
     s[0] = swap_letter(name[0]);
     out.push_back(s);
   }
-  if (n >= 2 && (name[n - 1] == 'L' || name[n - 1] == 'R') &&
-      (std::islower(static_cast<unsigned char>(name[n - 2])) || std::isdigit(static_cast<unsigned char>(name[n - 2])))) {
-    std::string s = name;  // UpperArmL, Index2R
-    s[n - 1] = swap_letter(name[n - 1]);
+  // A capital side letter after a lower-case letter or digit, ending the name or a token:
+  // UpperArmL, Index2R, ShoulderL_1, Middle2L_end.
+  for (size_t i = n; i-- > 1;) {
+    if (name[i] != 'L' && name[i] != 'R') continue;
+    const unsigned char before = static_cast<unsigned char>(name[i - 1]);
+    if (!std::islower(before) && !std::isdigit(before)) continue;
+    if (i + 1 < n && !is_separator(name[i + 1])) continue;
+    std::string s = name;
+    s[i] = swap_letter(name[i]);
     out.push_back(s);
+    break;
   }
   return out;
 }
@@ -74,16 +83,32 @@ void model_rotations(const Skeleton& skeleton, std::span<const glm::quat> local,
 Result<JointPairing> pair_joints(const Skeleton& skeleton) {
   if (Status s = skeleton.validate(); !s) return make_error("mirror: {}", s.message());
   JointPairing pairing;
-  pairing.method = "names";
   const int n = int(skeleton.size());
-  pairing.mirror.resize(n);
+  pairing.mirror.assign(n, -1);
+  // Humanoid roles first (leftHand <-> rightHand, ...), then name patterns for the joints the
+  // roles do not cover (fingers, helpers, mesh nodes).
+  bool by_roles = false;
+  if (Result<HumanoidMapping> mapping = map_humanoid(skeleton); mapping.ok()) {
+    for (const auto& [role, joint] : mapping->roles) {
+      const std::optional<int> other = mapping->joint(humanoid_mirror_role(role));
+      if (!other || *other == joint || joint < 0 || joint >= n || *other < 0 || *other >= n) continue;
+      if (pairing.mirror[joint] != -1 || pairing.mirror[*other] != -1) continue;
+      pairing.mirror[joint] = *other;
+      pairing.mirror[*other] = joint;
+      by_roles = true;
+    }
+  }
+  pairing.method = by_roles ? "humanoid+names" : "names";
   for (int j = 0; j < n; ++j) {
+    if (pairing.mirror[j] != -1) continue;
     pairing.mirror[j] = j;
     for (const std::string& candidate : mirrored_names(skeleton.joint_names[j])) {
-      if (std::optional<int> other = skeleton.find(candidate); other && *other != j) {
-        pairing.mirror[j] = *other;
-        break;
-      }
+      const std::optional<int> other = skeleton.find(candidate);
+      if (!other || *other == j) continue;
+      if (pairing.mirror[*other] != -1 && pairing.mirror[*other] != *other) continue;  // taken
+      pairing.mirror[j] = *other;
+      pairing.mirror[*other] = j;
+      break;
     }
   }
   for (int j = 0; j < n; ++j) {
@@ -122,10 +147,33 @@ MirrorSymmetry check_mirror_symmetry(const Skeleton& skeleton, const JointPairin
       out.worst_joint = int(j);
     }
   }
+  // Congruence of each joint's child offsets with its partner's (lengths and pairwise
+  // distances): what the per-frame correction needs to give exactly mirrored positions.
+  for (size_t m = 0; m < skeleton.size(); ++m) {
+    const int j = pairing.mirror[m];
+    const std::vector<int> kids = skeleton.children(int(m));
+    for (size_t a = 0; a < kids.size(); ++a) {
+      const glm::vec3 ta = skeleton.rest_local[kids[a]].translation;
+      const glm::vec3 sa = skeleton.rest_local[pairing.mirror[kids[a]]].translation;
+      float mismatch = std::fabs(glm::length(ta) - glm::length(sa));
+      for (size_t b = 0; b < a; ++b) {
+        const glm::vec3 tb = skeleton.rest_local[kids[b]].translation;
+        const glm::vec3 sb = skeleton.rest_local[pairing.mirror[kids[b]]].translation;
+        mismatch = std::max(mismatch, std::fabs(glm::length(ta - tb) - glm::length(sa - sb)));
+      }
+      if (mismatch > out.max_offset_mismatch) {
+        out.max_offset_mismatch = mismatch;
+        out.worst_offset_joint = j;
+      }
+    }
+  }
   const float tolerance = position_tolerance * extent;
+  out.offsets_congruent = out.max_offset_mismatch <= tolerance;
   out.positions_symmetric = out.max_position_error <= tolerance;
-  out.frames_symmetric = out.positions_symmetric && translation_error <= tolerance &&
-                         out.max_rotation_error_deg <= rotation_tolerance_deg;
+  // FK positions depend on the motion's rotations and the rest translations only: mirrored
+  // translations make the swap formula exact, whatever the rest rotations (a stored pose).
+  (void)rotation_tolerance_deg;
+  out.frames_symmetric = translation_error <= tolerance;
   return out;
 }
 
@@ -135,6 +183,10 @@ struct MirrorPlan {
   const JointPairing* pairing;
   MirrorMethod method;
   std::vector<glm::quat> rest_model;  // kRestDelta: rest model rotations
+  // kRestDelta on a rest pose that is not a mirror image: each joint's mirrored rotation is
+  // corrected so that its children land on the reflected positions.
+  bool correct = false;
+  std::vector<std::vector<int>> children;
 };
 
 Result<MirrorPlan> plan_mirror(const Skeleton& skeleton, const MirrorOptions& options, JointPairing* own_pairing) {
@@ -159,16 +211,59 @@ Result<MirrorPlan> plan_mirror(const Skeleton& skeleton, const MirrorOptions& op
                       "joint '{}' off by {:.3g}): use the rest-delta method",
                       symmetry.max_rotation_error_deg, worst, symmetry.max_position_error);
   if (plan.method == MirrorMethod::kRestDelta) {
-    if (!symmetry.positions_symmetric && !options.allow_asymmetric_rest)
-      return make_error("mirror: the skeleton's rest positions are not mirror images (joint '{}' off by {:.3g}); "
-                        "set allow_asymmetric_rest to mirror bone directions only",
-                        worst, symmetry.max_position_error);
+    const std::string worst_offset =
+        symmetry.worst_offset_joint >= 0 ? skeleton.joint_names[symmetry.worst_offset_joint] : "?";
+    if (!symmetry.offsets_congruent && !options.allow_asymmetric_rest)
+      return make_error("mirror: the skeleton's two sides are not mirror images (bones below joint '{}' differ "
+                        "by {:.3g}); set allow_asymmetric_rest to mirror bone directions only",
+                        worst_offset, symmetry.max_offset_mismatch);
+    plan.correct = !symmetry.positions_symmetric;
+    for (size_t j = 0; j < skeleton.size(); ++j) plan.children.push_back(skeleton.children(int(j)));
     std::vector<glm::quat> rest(skeleton.size());
     for (size_t j = 0; j < rest.size(); ++j) rest[j] = skeleton.rest_local[j].rotation;
     plan.rest_model.resize(skeleton.size());
     model_rotations(skeleton, rest, plan.rest_model);
   }
   return plan;
+}
+
+// The rotation G'_m of joint m = mirror[j] closest to `guess` that puts m's children at the
+// reflected offsets of j's children: weighted orthogonal Procrustes (Kabsch) on the pairs
+// (t_c', M G_j t_c), regularised towards the guess so that directions the children leave free
+// (the twist of a one-child bone, an end joint) keep the rest-delta rotation.
+glm::quat corrected(const Skeleton& skeleton, const MirrorPlan& plan, int j, const glm::quat& model_j,
+                    const glm::quat& guess) {
+  const int m = plan.pairing->mirror[j];
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  double scale = 0.0;
+  int constraints = 0;
+  for (int child : plan.children[m]) {
+    const glm::dvec3 a(skeleton.rest_local[child].translation);
+    const glm::dvec3 b(mirror_vector(model_j * skeleton.rest_local[plan.pairing->mirror[child]].translation));
+    const double len = glm::length(a);
+    if (len < 1e-9) continue;  // a child at the joint constrains nothing
+    h += Eigen::Vector3d(a.x, a.y, a.z) * Eigen::Vector3d(b.x, b.y, b.z).transpose();
+    scale = std::max(scale, len * len);
+    ++constraints;
+  }
+  if (constraints == 0) return guess;
+  const glm::dmat3 g = glm::mat3_cast(glm::dquat(guess.w, guess.x, guess.y, guess.z));
+  const double weight = 1e-7 * scale;
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    e[axis] = 1.0;
+    const glm::dvec3 ge = g[axis];
+    h += weight * e * Eigen::Vector3d(ge.x, ge.y, ge.z).transpose();
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+  const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
+  glm::dmat3 rg;
+  for (int c = 0; c < 3; ++c)
+    for (int row = 0; row < 3; ++row) rg[c][row] = r(row, c);
+  const glm::dquat q = glm::normalize(glm::quat_cast(rg));
+  return glm::normalize(glm::quat(float(q.w), float(q.x), float(q.y), float(q.z)));
 }
 
 // Mirrors one motion with a ready plan.
@@ -194,6 +289,7 @@ Motion run_plan(const Skeleton& skeleton, const Motion& motion, const MirrorPlan
     for (size_t j = 0; j < n; ++j) {
       const glm::quat delta = model[j] * glm::inverse(plan.rest_model[j]);
       mirrored_model[mirror[j]] = glm::normalize(mirror_rotation(delta) * plan.rest_model[mirror[j]]);
+      if (plan.correct) mirrored_model[mirror[j]] = corrected(skeleton, plan, int(j), model[j], mirrored_model[mirror[j]]);
     }
     for (size_t j = 0; j < n; ++j) {
       const int p = skeleton.parents[j];

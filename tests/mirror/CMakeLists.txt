@@ -4,7 +4,7 @@ if(NOT sources)
   return()
 endif()
 add_executable(mirror_tests ${sources})
-target_link_libraries(mirror_tests PRIVATE deixis_mirror deixis_anim deixis_core deixis_test_support
+target_link_libraries(mirror_tests PRIVATE deixis_mirror deixis_asset deixis_anim deixis_core deixis_test_support
                       ${CMAKE_DL_LIBS} GTest::gtest_main GTest::gmock)
 target_include_directories(mirror_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/include ${PROJECT_SOURCE_DIR}/tests/ik)
 add_dependencies(mirror_tests mirror)

@@ -130,6 +130,7 @@ TEST(Mirror, NonSymmetricFramesUseRestDeltaAndStillMirrorFkPositions) {
     const MirrorSymmetry symmetry = check_mirror_symmetry(s, pairing);
     EXPECT_FALSE(symmetry.frames_symmetric);
     EXPECT_TRUE(symmetry.positions_symmetric);
+    EXPECT_TRUE(symmetry.offsets_congruent);
     const Motion motion = random_motion(s, 20, 3);
     MirrorMethod used = MirrorMethod::kAuto;
     Result<Motion> mirrored = mirror_motion(s, motion, {}, &used);
@@ -151,6 +152,60 @@ TEST(Mirror, NonSymmetricFramesUseRestDeltaAndStillMirrorFkPositions) {
     ASSERT_FALSE(refused.ok());
     EXPECT_NE(refused.error().message.find("rest-delta"), std::string::npos) << refused.error().message;
   }
+}
+
+// A rest pose that is itself not a mirror image (as in mocap rests): the sides have equal bones
+// but the rest posture is asymmetric. The rest delta alone would copy that asymmetry; the
+// per-joint correction must still give reflected positions.
+TEST(Mirror, AsymmetricRestPostureWithEqualSidesStillMirrorsFkPositions) {
+  HumanoidSpec spec;
+  spec.random_rest = true;  // joint frames not mirror images either
+  spec.seed = 5;
+  const Skeleton base = make_humanoid(spec);
+  std::mt19937 rng(31);
+  Pose posed = Pose::rest(base);
+  for (glm::quat& q : posed.local_rotations) q = test::random_rotation(rng);
+  const std::vector<glm::mat4> model = model_matrices(base, posed);
+  std::vector<glm::vec3> positions;
+  std::vector<glm::quat> rotations;
+  for (const glm::mat4& m : model) positions.push_back(position_of(m)), rotations.push_back(rotation_of(m));
+  const Skeleton s = test::skeleton_from_model(base.joint_names, base.parents, positions, rotations);
+  const JointPairing pairing = *pair_joints(s);
+  const MirrorSymmetry symmetry = check_mirror_symmetry(s, pairing);
+  EXPECT_FALSE(symmetry.positions_symmetric);
+  EXPECT_FALSE(symmetry.frames_symmetric);
+  EXPECT_TRUE(symmetry.offsets_congruent) << symmetry.max_offset_mismatch;
+  const Motion motion = random_motion(s, 10, 8);
+  MirrorMethod used = MirrorMethod::kAuto;
+  Result<Motion> mirrored = mirror_motion(s, motion, {}, &used);
+  ASSERT_TRUE(mirrored.ok()) << mirrored.error().message;
+  EXPECT_EQ(used, MirrorMethod::kRestDelta);
+  EXPECT_LT(mirror_error(s, pairing, motion, *mirrored, false).first, 1e-5f);
+  // Negative control: the swap formula on this skeleton.
+  Motion naive = motion;
+  for (size_t f = 0; f < motion.frame_count(); ++f)
+    for (size_t j = 0; j < s.size(); ++j)
+      naive.frame_rotations(f)[pairing.mirror[j]] = mirror_rotation(motion.frame_rotations(f)[j]);
+  naive.root_translations = mirrored->root_translations;
+  EXPECT_GT(mirror_error(s, pairing, motion, naive, false).first, 0.01f);
+}
+
+// Mirrored rest translations but an asymmetric stored rest posture: FK positions depend only on
+// the translations, so the swap formula is exact and is chosen.
+TEST(Mirror, SwapNeedsMirroredTranslationsOnly) {
+  const Skeleton base = make_humanoid();
+  Skeleton s = base;
+  std::mt19937 rng(41);
+  for (Transform& t : s.rest_local) t.rotation = test::random_rotation(rng);
+  const JointPairing pairing = *pair_joints(s);
+  EXPECT_TRUE(check_mirror_symmetry(s, pairing).frames_symmetric);
+  const Motion motion = random_motion(s, 10, 9);
+  MirrorMethod used = MirrorMethod::kAuto;
+  const Motion mirrored = *mirror_motion(s, motion, {}, &used);
+  EXPECT_EQ(used, MirrorMethod::kSwap);
+  const auto [position, rotation] = mirror_error(s, pairing, motion, mirrored, true);
+  EXPECT_LT(position, 1e-5f);
+  EXPECT_LT(rotation, 0.01f);
 }
 
 TEST(Mirror, MirroringTwiceGivesTheOriginalPositions) {
