@@ -206,9 +206,9 @@ Result<MirrorPlan> plan_mirror(const Skeleton& skeleton, const MirrorOptions& op
   plan.method = options.method;
   if (plan.method == MirrorMethod::kAuto)
     plan.method = symmetry.frames_symmetric ? MirrorMethod::kSwap : MirrorMethod::kRestDelta;
-  if (plan.method == MirrorMethod::kSwap && !symmetry.frames_symmetric)
+  if (plan.method == MirrorMethod::kSwap && !symmetry.frames_symmetric && !options.allow_asymmetric_rest)
     return make_error("mirror: the skeleton's rest frames are not mirror images (rotations off by up to {:.3g} deg, "
-                      "joint '{}' off by {:.3g}): use the rest-delta method",
+                      "joint '{}' off by {:.3g}): use the rest-delta method (or allow_asymmetric_rest)",
                       symmetry.max_rotation_error_deg, worst, symmetry.max_position_error);
   if (plan.method == MirrorMethod::kRestDelta) {
     const std::string worst_offset =

@@ -59,7 +59,8 @@ MirrorSymmetry check_mirror_symmetry(const Skeleton& skeleton, const JointPairin
 
 enum class MirrorMethod {
   kAuto,       // kSwap when the frames are symmetric, else kRestDelta
-  kSwap,       // swap + negate x and w (fails on a skeleton without symmetric frames)
+  kSwap,       // swap + negate x and w (fails on a skeleton without symmetric frames unless
+               //   allow_asymmetric_rest: then the best choice for nearly mirrored frames)
   kRestDelta,  // mirror model-space offsets from the rest pose, corrected joint by joint when
                //   the rest pose itself is not a mirror image (any skeleton with equal sides)
 };
