@@ -4,7 +4,7 @@ if(NOT sources)
   return()
 endif()
 add_executable(ik_tests ${sources})
-target_link_libraries(ik_tests PRIVATE deixis_ik deixis_plugin_host deixis_anim deixis_core deixis_test_support
+target_link_libraries(ik_tests PRIVATE deixis_ik deixis_plugin_host deixis_asset deixis_anim deixis_core deixis_test_support
                       nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} GTest::gtest_main GTest::gmock)
 target_include_directories(ik_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/include)
 add_dependencies(ik_tests ik)
