@@ -348,8 +348,8 @@ void add_torso(Builder& out) {
   neck.segments = 24;
   neck.spacing = 0.012f;
   neck.reference = {1, 0, 0};
-  neck.keys = {{{0, 1.420f, -0.012f}, 0.050f, 0.048f}, {{0, 1.500f, -0.010f}, 0.052f, 0.050f},
-               {{0, 1.560f, -0.004f}, 0.049f, 0.047f}, {{0, 1.630f, 0.000f}, 0.047f, 0.045f}};
+  neck.keys = {{{0, 1.420f, -0.012f}, 0.056f, 0.053f}, {{0, 1.500f, -0.010f}, 0.058f, 0.055f},
+               {{0, 1.560f, -0.004f}, 0.055f, 0.052f}, {{0, 1.620f, 0.000f}, 0.052f, 0.050f}};
   neck.first_joint = joint("UpperChest");
   neck.boundaries = {{jp("Neck"), joint("UpperChest"), joint("Neck"), 0.03f},
                      {jp("Head"), joint("Neck"), joint("Head"), 0.025f}};
@@ -357,8 +357,8 @@ void add_torso(Builder& out) {
 }
 
 void add_head(Builder& out) {
-  const glm::vec3 c{0.0f, 1.652f, 0.012f};
-  const glm::vec3 r{0.077f, 0.098f, 0.092f};
+  const glm::vec3 c{0.0f, 1.642f, 0.012f};
+  const glm::vec3 r{0.077f, 0.108f, 0.092f};
   const Influence head = Influence::single(joint("Head"));
   EllipsoidSpec skull{c, r, 22, 36, head, kSkin};
   skull.shape = [](float h, glm::vec3 radii) {  // narrower jaw and chin below the middle
@@ -372,7 +372,7 @@ void add_head(Builder& out) {
   hair.theta_max = [](float phi) { return radians(88.0f - 26.0f * std::sin(phi)); };
   add_ellipsoid(out, hair);
 
-  add_ellipsoid(out, {{0.0f, 1.640f, 0.100f}, {0.012f, 0.020f, 0.016f}, 8, 12, head, kSkin});
+  add_ellipsoid(out, {{0.0f, 1.636f, 0.099f}, {0.011f, 0.019f, 0.014f}, 8, 12, head, kSkin});
   for (float side : {1.0f, -1.0f}) {
     add_ellipsoid(out, {{0.076f * side, 1.655f, 0.004f}, {0.011f, 0.027f, 0.016f}, 8, 12, head, kSkin});
     const int eye = joint(side > 0 ? "LeftEye" : "RightEye");
