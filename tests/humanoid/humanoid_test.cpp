@@ -365,6 +365,51 @@ TEST(HumanoidNames, InvalidSkeletonIsAnError) {
   EXPECT_NE(m.error().message.find("Hips"), std::string::npos);
 }
 
+TEST(HumanoidNames, HandBelowTheForearmBeatsAStrayHandNode) {
+  // RobotExpressive's layout: a "HandR" mesh node outside the arm, and three palm joints (one
+  // per finger group) under the forearm; the middle one, Palm2R, stands in for the hand.
+  Skeleton s;
+  auto add = [&](const std::string& name, const std::string& parent) {
+    s.joint_names.push_back(name);
+    s.parents.push_back(parent.empty() ? -1 : *s.find(parent));
+    s.rest_local.push_back({});
+  };
+  add("Root", "");
+  add("HandR", "Root");
+  add("Hips", "Root");
+  add("UpperArmR", "Hips");
+  add("LowerArmR", "UpperArmR");
+  add("Palm1R", "LowerArmR");
+  add("IndexR", "Palm1R");
+  add("Index2R", "IndexR");
+  add("Index2R_end", "Index2R");
+  add("Palm2R", "LowerArmR");
+  add("Palm3R", "LowerArmR");
+  auto m = dx::map_humanoid(s);
+  ASSERT_TRUE(m.ok());
+  auto names = named_roles(s, *m);
+  EXPECT_EQ(names["rightHand"], "Palm2R");
+  EXPECT_EQ(names["rightIndexProximal"], "IndexR");  // under the forearm, though not under Palm2R
+  EXPECT_EQ(names["rightIndexIntermediate"], "Index2R");
+  EXPECT_FALSE(names.contains("rightIndexDistal"));
+}
+
+TEST(HumanoidNames, OddNamesNeverCrash) {
+  Skeleton s;
+  const char* names[] = {"", ":", "|||", "L", "R", "Left", "Right", "123", "mixamorig:", "Bip01", "__",
+                         "Left Right", "l_r", "LEFTHAND", "handhandhand", "Index99999999999999999L",
+                         "thumb_metacarpal_proximal", "\xff\xfe"};
+  for (const char* n : names) {
+    s.joint_names.push_back(n);
+    s.parents.push_back(static_cast<int>(s.size()) - 2);
+    s.rest_local.push_back({});
+  }
+  auto m = dx::map_humanoid(s);
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_EQ(m->roles.size() + m->missing_required.size() + m->missing_optional.size(), 55u);
+  EXPECT_EQ(dx::parse_joint_name("LEFTHAND").side, dx::JointNameParts::kLeft);
+}
+
 // ---- Mapping file ------------------------------------------------------------------------
 
 fs::path write_temp(const std::string& name, const std::string& text) {
