@@ -250,7 +250,7 @@ void PluginHost::drop_operations_of(const Context* owner) {
   std::erase_if(operations_, [owner](const auto& entry) { return entry.second.owner == owner; });
 }
 
-Status PluginHost::scan_folder(const std::string& folder, bool explicit_entry) {
+Status PluginHost::scan_folder(const std::string& folder) {
   std::error_code error;
   const auto type = fs::status(folder, error).type();
   if (type == fs::file_type::regular) {
@@ -271,7 +271,6 @@ Status PluginHost::scan_folder(const std::string& folder, bool explicit_entry) {
   }
   std::sort(files.begin(), files.end());  // deterministic load order
   for (const auto& file : files) load(file);
-  (void)explicit_entry;
   return Status::Ok();
 }
 
@@ -282,7 +281,7 @@ Status PluginHost::load_all() {
   size_t readable = 0;
   for (size_t i = 0; i < paths.size(); ++i) {
     const bool explicit_entry = i < explicit_count;
-    Status status = scan_folder(paths[i], explicit_entry);
+    Status status = scan_folder(paths[i]);
     if (status) {
       ++readable;
     } else if (explicit_entry) {

@@ -13,6 +13,10 @@
 // .so file. Every *.so in a folder is loaded in file-name order with RTLD_NOW | RTLD_LOCAL.
 // A bad plugin gives one warning line "plugin <file>: <reason>" and is kept in plugins() with
 // status Failed; the host goes on without it.
+//
+// Not thread-safe: load, unload and look up from one thread (the app's main thread). An
+// operation's invoke is the plugin's business; devices are read from the thread that runs
+// the ECS Input phase.
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -103,7 +107,8 @@ class PluginHost {
   // folder cannot be read, or when no folder at all could be read; plugins found elsewhere are
   // still loaded. A bad plugin does not make this fail: it is listed with status Failed.
   Status load_all();
-  // Loads one file. Returns its record (status Ok or Failed with the reason).
+  // Loads one file. Returns its record (status Ok or Failed with the reason); the reference
+  // stays valid until the next load or unload.
   const PluginRecord& load(const std::string& path);
   // shutdown + dlclose of the plugin named `name`; its operations disappear.
   Status unload(std::string_view name);
@@ -113,7 +118,8 @@ class PluginHost {
 
   // Every plugin file met so far, ok and failed, in load order.
   std::vector<PluginRecord> plugins() const;
-  // The record of the plugin of that name (loaded or failed), or nullptr.
+  // The record of the plugin of that name (loaded or failed), or nullptr; valid until the next
+  // load or unload.
   const PluginRecord* find_plugin(std::string_view name) const;
 
   // The registered operation of that name, or nullptr. The pointer stays valid until the
@@ -133,7 +139,7 @@ class PluginHost {
   void report(const PluginRecord& record) const;
   PluginRecord& fail(PluginRecord& record, std::string reason);
   void drop_operations_of(const Context* owner);
-  Status scan_folder(const std::string& folder, bool explicit_entry);
+  Status scan_folder(const std::string& folder);
 
   PluginHostOptions options_;
   std::vector<PluginRecord> records_;

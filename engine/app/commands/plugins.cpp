@@ -16,8 +16,8 @@ struct PluginsOptions {
   bool json = false;
 };
 
-nlohmann::json to_json(const std::vector<PluginRecord>& records) {
-  nlohmann::json list = nlohmann::json::array();
+nlohmann::ordered_json to_json(const std::vector<PluginRecord>& records) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const auto& record : records) {
     list.push_back({{"name", record.name},
                     {"kind", record.kind},
@@ -27,7 +27,7 @@ nlohmann::json to_json(const std::vector<PluginRecord>& records) {
                     {"status", to_string(record.status)},
                     {"reason", record.reason}});
   }
-  return nlohmann::json{{"plugins", list}};
+  return nlohmann::ordered_json{{"plugins", list}};
 }
 
 void print_table(const std::vector<PluginRecord>& records) {
