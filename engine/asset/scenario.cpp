@@ -312,6 +312,8 @@ Result<Scenario> parse_scenario(const std::string& text, const std::string& sour
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
     return make_error("{}: not valid JSON (byte {}): {}", source, e.byte, e.what());
+  } catch (const json::exception& e) {  // e.g. a number too large for a double
+    return make_error("{}: not valid JSON: {}", source, e.what());
   }
   Reader reader{source, std::nullopt};
   Scenario scenario;

@@ -208,6 +208,9 @@ TEST(Scenario, FileErrors) {
   auto broken = dx::parse_scenario("{\"objects\": [", "broken.json");
   ASSERT_FALSE(broken.ok());
   EXPECT_NE(broken.error().message.find("broken.json: not valid JSON"), std::string::npos);
+  auto overflow = dx::parse_scenario("{\"objects\": [1e999]}", "overflow.json");  // throws out_of_range inside
+  ASSERT_FALSE(overflow.ok());
+  EXPECT_NE(overflow.error().message.find("overflow.json"), std::string::npos);
 
   dx::Scenario dup = every_feature();
   dup.objects[1].name = dup.objects[0].name;
