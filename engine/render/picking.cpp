@@ -43,7 +43,7 @@ int pick_object(const Scene& scene, const Ray& ray) {
   float best_t = std::numeric_limits<float>::max();
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const ObjectDraw& o = scene.objects[i];
-    if (!o.visible) continue;
+    if (!o.visible || !o.selectable) continue;
     if (auto t = intersect_box(ray, o.transform, o.local_min, o.local_max); t && *t < best_t) {
       best_t = *t;
       best = int(i);

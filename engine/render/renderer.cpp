@@ -124,7 +124,8 @@ struct Renderer::Impl {
   Status wait_frame();
   glm::mat4 light_matrix(const Scene& scene) const;
   void record_model(VkCommandBuffer cmd, const GpuModel& model, const glm::mat4& transform,
-                    const std::vector<int>& skin_offsets, const glm::vec4* tint, uint32_t flags, bool shadow_pass);
+                    const std::vector<glm::mat4>& joint_model, const std::vector<int>& skin_offsets,
+                    const glm::vec4* tint, uint32_t flags, bool shadow_pass);
   void record_shape(VkCommandBuffer cmd, Shape shape, const glm::mat4& transform, const glm::vec4& color, uint32_t flags);
 };
 
@@ -821,14 +822,13 @@ glm::mat4 Renderer::Impl::light_matrix(const Scene& scene) const {
 }
 
 void Renderer::Impl::record_model(VkCommandBuffer cmd, const GpuModel& model, const glm::mat4& transform,
-                                  const std::vector<int>& skin_offsets, const glm::vec4* tint, uint32_t flags,
-                                  bool shadow_pass) {
+                                  const std::vector<glm::mat4>& joints, const std::vector<int>& skin_offsets,
+                                  const glm::vec4* tint, uint32_t flags, bool shadow_pass) {
   if (!model.vertices.buffer) return;
   const VkDeviceSize offset = 0;
   vkCmdBindVertexBuffers(cmd, 0, 1, &model.vertices.buffer, &offset);
   vkCmdBindIndexBuffer(cmd, model.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
   const Model& m = model.info.model;
-  const auto& joints = model.info.rest_joint_model;
   for (const auto& instance : m.instances) {
     if (instance.mesh < 0 || size_t(instance.mesh) >= model.meshes.size()) continue;
     DrawConstants constants{};
@@ -872,6 +872,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   // Joint matrices of every skin of every drawn model: joint_model * inverse_bind.
   struct ModelDraw {
     const GpuModel* model;
+    const std::vector<glm::mat4>* joint_model;  // rigid instances follow these joints too
     glm::mat4 transform;
     std::vector<int> skin_offsets;
     glm::vec4 tint;
@@ -885,7 +886,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
     if (id < 0 || size_t(id) >= r.models.size()) return;
     const GpuModel& model = *r.models[size_t(id)];
     const auto& joint_model = (pose && !pose->empty()) ? *pose : model.info.rest_joint_model;
-    ModelDraw d{&model, transform, {}, tint ? *tint : glm::vec4(1.0f), flags, tint != nullptr};
+    ModelDraw d{&model, &joint_model, transform, {}, tint ? *tint : glm::vec4(1.0f), flags, tint != nullptr};
     for (const Skin& skin : model.info.model.skins) {
       d.skin_offsets.push_back(int(skin_matrices.size()));
       for (size_t k = 0; k < skin.joints.size(); ++k) {
@@ -901,7 +902,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const ObjectDraw& o = scene.objects[i];
     if (!o.visible || o.model < 0) continue;
-    const glm::vec4 tint(srgb_to_linear(glm::vec3(o.color)), o.color.w);
+    const glm::vec4 tint = o.color;
     add_draw(o.model, o.transform, nullptr, &tint, int(i) == scene.selected ? kFlagSelected : 0);
   }
   if (Status s = r.ensure_capacity(r.joints, std::max<size_t>(skin_matrices.size(), 1) * sizeof(glm::mat4),
@@ -935,7 +936,8 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   u.light_view_proj = r.light_matrix(scene);
   u.camera_pos = glm::vec4(scene.camera.position, 1.0f);
   u.key_dir = glm::vec4(glm::normalize(light.key_direction), 0.0f);
-  u.key_color = glm::vec4(light.key_color * light.key_intensity, 0.0f);
+  // Lambertian BRDF albedo / pi, as glTF and Filament define light intensity.
+  u.key_color = glm::vec4(light.key_color * light.key_intensity / kPi, 0.0f);
   u.sky = glm::vec4(light.sky_color * light.ambient_intensity, 0.0f);
   u.ground = glm::vec4(light.ground_color * light.ambient_intensity, 0.0f);
   u.background = glm::vec4(light.background, 1.0f);
@@ -983,7 +985,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.shadow_pipeline);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &r.frame_set, 0, nullptr);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 1, 1, &r.default_material, 0, nullptr);
-      for (const ModelDraw& d : draws) r.record_model(cmd, *d.model, d.transform, d.skin_offsets, nullptr, d.flags, true);
+      for (const ModelDraw& d : draws) r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.skin_offsets, nullptr, d.flags, true);
       vkCmdBindVertexBuffers(cmd, 0, 1, &r.shape_vertices.buffer, &zero);
       vkCmdBindIndexBuffer(cmd, r.shape_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
       for (const auto& o : scene.objects)
@@ -1020,11 +1022,11 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const ObjectDraw& o = scene.objects[i];
     if (!o.visible || o.model >= 0) continue;
-    r.record_shape(cmd, o.shape, o.transform, glm::vec4(srgb_to_linear(glm::vec3(o.color)), o.color.w),
+    r.record_shape(cmd, o.shape, o.transform, o.color,
                    int(i) == scene.selected ? kFlagSelected : 0);
   }
   for (const ModelDraw& d : draws)
-    r.record_model(cmd, *d.model, d.transform, d.skin_offsets, d.use_tint ? &d.tint : nullptr, d.flags, false);
+    r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.skin_offsets, d.use_tint ? &d.tint : nullptr, d.flags, false);
   if (!line_vertices.empty()) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.line_pipeline);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &r.frame_set, 0, nullptr);

@@ -31,10 +31,10 @@ struct Camera {
 struct Lighting {
   glm::vec3 key_direction = glm::normalize(glm::vec3(-0.45f, -1.0f, -0.55f));  // light travels along it
   glm::vec3 key_color{1.0f, 0.96f, 0.9f};
-  float key_intensity = 2.4f;
+  float key_intensity = 3.0f;
   glm::vec3 sky_color{0.62f, 0.7f, 0.82f};     // hemisphere ambient from above
   glm::vec3 ground_color{0.32f, 0.28f, 0.24f};  // and from below
-  float ambient_intensity = 0.55f;
+  float ambient_intensity = 0.6f;
   glm::vec3 background{0.58f, 0.62f, 0.68f};
 };
 
@@ -54,10 +54,12 @@ struct ObjectDraw {
   Shape shape = Shape::Box;
   ModelId model = -1;                   // >= 0: draw this model instead of `shape`
   glm::mat4 transform{1.0f};
-  glm::vec4 color{0.7f, 0.7f, 0.7f, 1.0f};  // sRGB, as in files and colour pickers
+  glm::vec4 color{0.7f, 0.7f, 0.7f, 1.0f};  // base colour factor, linear RGBA (as in scenario files)
   glm::vec3 local_min{-0.5f};            // bounds before `transform`, for picking and the
   glm::vec3 local_max{0.5f};             // selection box (unit cube for shapes)
   bool visible = true;
+  bool selectable = true;                // false: scenery (floor, walls), never picked
+  glm::vec3 anchor{0.0f};                // world point the trainer points at (scenario anchor)
 };
 
 // Debug layers, each toggled from the UI (Scene::debug.enabled).

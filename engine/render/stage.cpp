@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "deixis/asset/gltf_import.hpp"
+#include "deixis/asset/scenario.hpp"
 
 namespace dx::render {
 
@@ -68,23 +69,83 @@ Result<ModelId> load_model(Renderer& renderer, const std::string& path, std::vec
   return id;
 }
 
+
+Shape to_shape(ScenarioShape shape) {
+  switch (shape) {
+    case ScenarioShape::kSphere: return Shape::Sphere;
+    case ScenarioShape::kCylinder: return Shape::Cylinder;
+    case ScenarioShape::kCone: return Shape::Cone;
+    default: return Shape::Box;
+  }
+}
+
+Status add_scenario(Renderer& renderer, const Scenario& scenario, Stage& stage) {
+  stage.scenario_name = scenario.name;
+  const ScenarioLights& l = scenario.lights;
+  Lighting& lighting = stage.scene.lighting;
+  lighting.key_direction = l.key_direction;
+  lighting.key_color = l.key_color;
+  lighting.key_intensity = l.key_intensity;
+  lighting.sky_color = l.sky_color;
+  lighting.ground_color = l.ground_color;
+  lighting.ambient_intensity = l.ambient_intensity;
+  stage.scene.ground = false;  // scenarios bring their own floor
+  for (const ScenarioCamera& c : scenario.cameras) {
+    Camera camera;
+    camera.position = c.position;
+    camera.target = c.target;
+    camera.fov_y_deg = c.fov_deg;
+    stage.cameras.push_back({c.name, camera});
+  }
+  for (const ScenarioObject& o : scenario.objects) {
+    ObjectDraw draw;
+    draw.name = o.name;
+    draw.color = o.color;
+    draw.selectable = o.selectable;
+    draw.anchor = o.anchor_world();
+    if (o.shape == ScenarioShape::kMesh) {
+      auto id = load_model(renderer, scenario.resolve(o.mesh), stage.warnings);
+      if (!id) return id.error();
+      draw.model = *id;
+      draw.transform = o.transform.matrix();
+      draw.local_min = renderer.model_info(*id).bounds_min;
+      draw.local_max = renderer.model_info(*id).bounds_max;
+    } else {
+      draw.shape = to_shape(o.shape);
+      // Unit shapes scaled to the object's size: the unit cube is then the object's bounds.
+      draw.transform = o.transform.matrix() * glm::scale(glm::mat4(1.0f), o.size);
+    }
+    stage.scene.objects.push_back(std::move(draw));
+  }
+  return {};
+}
+
 }  // namespace
 
 Result<Stage> load_stage(Renderer& renderer, const StageOptions& options) {
   Stage stage;
   std::string character_path = options.character_path;
+  glm::mat4 character_transform(1.0f);
   if (!options.scenario_path.empty()) {
-    return make_error("{}: scenario files are not supported yet", options.scenario_path);
+    auto scenario = load_scenario(options.scenario_path);
+    if (!scenario) return scenario.error();
+    if (Status s = add_scenario(renderer, *scenario, stage); !s) return s.error();
+    if (character_path.empty() && !scenario->character.model.empty())
+      character_path = scenario->resolve(scenario->character.model);
+    character_transform = scenario->character.transform.matrix();
   }
   if (character_path.empty()) return make_error("no character: give --character FILE or a scenario with one");
   auto id = load_model(renderer, character_path, stage.warnings);
   if (!id) return id.error();
   CharacterDraw character;
   character.model = *id;
+  character.transform = character_transform;
   stage.scene.characters.push_back(character);
   const ModelInfo& info = renderer.model_info(*id);
-  stage.cameras.push_back({"default", frame_bounds(info.bounds_min, info.bounds_max)});
+  if (stage.cameras.empty()) stage.cameras.push_back({"default", frame_bounds(info.bounds_min, info.bounds_max)});
   stage.scene.camera = stage.cameras.front().camera;
+  for (const auto& named : stage.cameras)
+    if (named.name == "default") stage.scene.camera = named.camera;
   return stage;
 }
 

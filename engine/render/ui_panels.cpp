@@ -16,6 +16,7 @@ void draw_panels(Scene& scene, UiState& state) {
   if (ImGui::CollapsingHeader("Objects", ImGuiTreeNodeFlags_DefaultOpen)) {
     if (scene.objects.empty()) ImGui::TextDisabled("(no objects)");
     for (size_t i = 0; i < scene.objects.size(); ++i) {
+      if (!scene.objects[i].selectable) continue;
       const bool selected = int(i) == scene.selected;
       const std::string label = scene.objects[i].name.empty() ? "object " + std::to_string(i) : scene.objects[i].name;
       if (ImGui::Selectable(label.c_str(), selected)) {

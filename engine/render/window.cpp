@@ -82,7 +82,7 @@ Status Window::attach(Renderer& renderer) {
 void Window::detach() {
   if (!renderer_) return;
   Gpu& gpu = renderer_->gpu();
-  renderer_->wait();
+  (void)renderer_->wait();
   vkDeviceWaitIdle(gpu.device());
   if (imgui_glfw_) {
     ImGui_ImplGlfw_Shutdown();

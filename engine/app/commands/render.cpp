@@ -54,7 +54,9 @@ struct RenderJob {
     render::UiState ui_state;
     ui_state.device = (*renderer)->device_name();
     const render::UiCallback panels = [&] { render::draw_panels(stage->scene, ui_state); };
-    if (Status s = (*renderer)->draw(stage->scene, ui ? &panels : nullptr); !s) return fail(s.message());
+    // ImGui sizes auto-fit windows during their first frame and shows them from the second.
+    for (int pass = 0; pass < (ui ? 2 : 1); ++pass)
+      if (Status s = (*renderer)->draw(stage->scene, ui ? &panels : nullptr); !s) return fail(s.message());
     auto image = (*renderer)->read_back();
     if (!image) return fail(image.error().message);
     if (Status s = render::write_png(out, *image); !s) return fail(s.message());
