@@ -90,3 +90,52 @@ TEST(ArmIkRealData, RobotExpressiveWaveWithThePalmAsWrist) {
 
 }  // namespace
 }  // namespace dx
+
+namespace dx {
+namespace {
+
+// The default trainer (content/characters/trainer.glb), arms found by humanoid role: goals on a
+// grid in front of the right shoulder, within reach, with the default limits.
+TEST(ArmIkRealData, DefaultTrainerReachesPointingGoalsWithinLimits) {
+  const std::string path = std::string(DEIXIS_SOURCE_DIR) + "/content/characters/trainer.glb";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no trainer at " << path;
+  GltfImportOptions options;
+  options.decode_images = false;
+  Result<Model> model = load_gltf(path, options);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  const Skeleton& s = model->skeleton;
+  const ArmJoints joints{*s.find("RightUpperArm"), *s.find("RightLowerArm"), *s.find("RightHand")};
+  Result<ArmChain> chain = ArmChain::build(s, joints);
+  ASSERT_TRUE(chain.ok()) << chain.error().message;
+  const Pose rest = Pose::rest(s);
+  const std::vector<glm::mat4> model_rest = model_matrices(s, rest);
+  const glm::vec3 shoulder = position_of(model_rest[joints.shoulder]);
+  const float reach = float(chain->upper_length + chain->lower_length);
+  int reached = 0, total = 0;
+  for (float x : {-0.6f, -0.3f, 0.0f, 0.3f})
+    for (float y : {-0.4f, 0.0f, 0.4f}) {
+      const glm::vec3 direction = glm::normalize(glm::vec3(x, y, 1.0f));
+      const glm::vec3 goal = shoulder + direction * (0.85f * reach);
+      ArmIkOutput out;
+      ArmIkJob job;
+      job.chain = &*chain;
+      job.local_rotations = rest.local_rotations;
+      job.root_translation = rest.root_translation;
+      job.goal_position = goal;
+      job.use_goal_rotation = false;  // keep the hand's rest rotation relative to the forearm
+      job.swivel = -0.5f;             // elbow a little outwards and down
+      job.output = &out;
+      ASSERT_TRUE(job.Run());
+      ++total;
+      if (out.status != ArmIkStatus::kReached) continue;
+      ++reached;
+      Pose result = rest;
+      apply_arm_ik(*chain, out, result.local_rotations);
+      EXPECT_LT(glm::length(position_of(model_matrices(s, result)[joints.wrist]) - goal), 1e-5f);
+      EXPECT_LT(measure_arm_limits(*chain, job.limits, result.local_rotations).violation_deg, 1e-3f);
+    }
+  EXPECT_EQ(reached, total) << "frontal goals at 85% of the reach";
+}
+
+}  // namespace
+}  // namespace dx

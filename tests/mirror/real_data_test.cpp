@@ -125,3 +125,41 @@ TEST(MirrorRealData, RobotExpressiveWaveMirrorsBoneDirections) {
 
 }  // namespace
 }  // namespace dx
+
+namespace dx {
+namespace {
+
+// The default trainer (content/characters/trainer.glb): symmetric joint frames, so the paper's
+// swap formula is chosen and exact.
+TEST(MirrorRealData, DefaultTrainerUsesTheSwapFormula) {
+  const std::string path = std::string(DEIXIS_SOURCE_DIR) + "/content/characters/trainer.glb";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no trainer at " << path;
+  GltfImportOptions options;
+  options.decode_images = false;
+  Result<Model> model = load_gltf(path, options);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  const Skeleton& s = model->skeleton;
+  Result<JointPairing> pairing = pair_joints(s);
+  ASSERT_TRUE(pairing.ok()) << pairing.error().message;
+  EXPECT_EQ(pairing->mirror[*s.find("LeftIndexDistal")], *s.find("RightIndexDistal"));
+  EXPECT_EQ(pairing->mirror[*s.find("LeftEye")], *s.find("RightEye"));
+  EXPECT_TRUE(check_mirror_symmetry(s, *pairing).frames_symmetric);
+  Motion motion;
+  motion.name = "pose";
+  motion.resize(3, s.size());
+  for (size_t f = 0; f < 3; ++f) {
+    Pose pose = Pose::rest(s);
+    pose.local_rotations[*s.find("RightUpperArm")] = glm::angleAxis(0.7f + 0.2f * f, glm::normalize(glm::vec3(0.3f, 1, 0.5f)));
+    pose.local_rotations[*s.find("RightLowerArm")] = glm::angleAxis(1.1f, glm::vec3(0, 1, 0));
+    pose.local_rotations[*s.find("Spine")] = glm::angleAxis(0.2f, glm::vec3(0, 1, 0));
+    motion.set_frame(f, pose);
+  }
+  MirrorMethod used = MirrorMethod::kAuto;
+  Result<Motion> mirrored = mirror_motion(s, motion, {}, &used);
+  ASSERT_TRUE(mirrored.ok()) << mirrored.error().message;
+  EXPECT_EQ(used, MirrorMethod::kSwap);
+  EXPECT_LT(worst_reflection_error(s, *pairing, motion, *mirrored, 1), 1e-5f);
+}
+
+}  // namespace
+}  // namespace dx
