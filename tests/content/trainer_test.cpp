@@ -89,6 +89,23 @@ TEST_F(TrainerFile, SkeletonIsTheRigTable) {
   }
 }
 
+TEST_F(TrainerFile, LeftAndRightMirrorAcrossX) {
+  ASSERT_NE(model_, nullptr);
+  int pairs = 0;
+  for (const std::string& name : model_->skeleton.joint_names) {
+    if (!name.starts_with("Left")) continue;
+    const std::string right = "Right" + name.substr(4);
+    ASSERT_TRUE(model_->skeleton.find(right).has_value()) << right;
+    const glm::vec3 l = model_position(name), r = model_position(right);
+    EXPECT_NEAR(l.x, -r.x, 1e-6f) << name;
+    EXPECT_NEAR(l.y, r.y, 1e-6f) << name;
+    EXPECT_NEAR(l.z, r.z, 1e-6f) << name;
+    EXPECT_GT(l.x, 0.0f) << name << " is not on the trainer's left (+X)";
+    ++pairs;
+  }
+  EXPECT_EQ(pairs, 29);  // eye, 4 arm, 20 finger (with tips), 4 leg joints
+}
+
 TEST_F(TrainerFile, HasEveryJointTheIssueAsksFor) {
   ASSERT_NE(model_, nullptr);
   std::vector<std::string> names = {"Hips", "Spine", "Chest", "UpperChest", "Neck", "Head"};
