@@ -6,12 +6,18 @@
 //   list [--db FILE] [--json]: clusters with arm, skeleton, example count, and each example's
 //       stroke time and stroke wrist position.
 //   remove --db FILE --cluster NAME [--example NAME]
+//   export --db FILE --cluster NAME --out DIR [--format glb|bvh] [--aligned]: one file per
+//       example (its source motion, or with --aligned the time-aligned one), named after it.
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include <nlohmann/json.hpp>
 
 #include "deixis/app/command.hpp"
+#include "deixis/asset/gltf_export.hpp"
+#include "deixis/gesture/bvh_export.hpp"
 #include "deixis/gesture/database.hpp"
 #include "deixis/gesture/motion_file.hpp"
 
@@ -27,6 +33,9 @@ struct DbOptions {
   std::string arm = "right";
   std::string gesture = "point";
   std::vector<std::string> files;
+  std::string out_dir;
+  std::string format = "glb";
+  bool aligned = false;
   bool json = false;
 };
 
@@ -160,8 +169,47 @@ int run_remove(const DbOptions& options) {
   return kExitOk;
 }
 
+// A file name from an example name: path separators and other awkward characters become '_'.
+std::string file_stem(const std::string& name) {
+  std::string out;
+  for (unsigned char c : name) out.push_back(std::isalnum(c) || c == '-' || c == '_' || c == '.' ? char(c) : '_');
+  return out.empty() || out[0] == '.' ? "_" + out : out;
+}
+
+int run_export(const DbOptions& options) {
+  auto db = GestureDatabase::open(resolve_content_path(options.db), DbOpenMode::kReadOnly);
+  if (!db) {
+    print_error(db.error().message);
+    return kExitFailed;
+  }
+  auto cluster = db->load_cluster(options.cluster);
+  if (!cluster) {
+    print_error(cluster.error().message);
+    return kExitFailed;
+  }
+  std::error_code error;
+  std::filesystem::create_directories(options.out_dir, error);
+  if (error) {
+    print_error(fmt::format("{}: cannot create folder ({})", options.out_dir, error.message()));
+    return kExitFailed;
+  }
+  for (const auto& example : cluster->examples) {
+    const Motion& motion = options.aligned ? example.motion : example.source;
+    const std::string path =
+        (std::filesystem::path(options.out_dir) / (file_stem(example.name) + "." + options.format)).string();
+    const Status status = options.format == "bvh" ? save_bvh(path, example.skeleton, motion)
+                                                  : save_gltf_animation(path, example.skeleton, {motion});
+    if (!status) {
+      print_error(status.message());
+      return kExitFailed;
+    }
+    std::printf("wrote %s\n", path.c_str());
+  }
+  return kExitOk;
+}
+
 void setup_db(CLI::App& root, AppContext& context) {
-  CLI::App* db = root.add_subcommand("db", "The gesture database: import, list and remove gesture examples");
+  CLI::App* db = root.add_subcommand("db", "The gesture database: import, list, remove and export gesture examples");
   db->require_subcommand(1);
 
   auto import_options = std::make_shared<DbOptions>();
@@ -188,6 +236,16 @@ void setup_db(CLI::App& root, AppContext& context) {
   remove->add_option("--cluster", remove_options->cluster, "Cluster name")->required();
   remove->add_option("--example", remove_options->example, "Example name (default: the whole cluster)");
   remove->callback([remove_options, &context] { context.exit_code = run_remove(*remove_options); });
+
+  auto export_options = std::make_shared<DbOptions>();
+  CLI::App* exporter = db->add_subcommand("export", "Write a cluster's examples as glTF (.glb) or BVH files");
+  exporter->add_option("--db", export_options->db, "Gesture database")->capture_default_str();
+  exporter->add_option("--cluster", export_options->cluster, "Cluster name")->required();
+  exporter->add_option("--out", export_options->out_dir, "Output folder (created when missing)")->required();
+  exporter->add_option("--format", export_options->format, "glb or bvh")
+      ->check(CLI::IsMember({"glb", "bvh"}))->capture_default_str();
+  exporter->add_flag("--aligned", export_options->aligned, "Write the time-aligned motions instead of the sources");
+  exporter->callback([export_options, &context] { context.exit_code = run_export(*export_options); });
 }
 
 }  // namespace
