@@ -201,6 +201,20 @@ TEST(BvhImport, BrokenFilesNameTheLine) {
   expect_error("", "file ends where 'HIERARCHY' was expected", 1);
 }
 
+// Every prefix of a valid file fails cleanly (or, cut after the last number, still parses).
+TEST(BvhImport, EveryTruncationGivesOneLineOrLoads) {
+  const std::string small = kSmall;
+  int failures = 0;
+  for (size_t keep = 0; keep < small.size(); ++keep) {
+    auto data = parse_bvh(small.substr(0, keep), "cut.bvh");
+    if (data.ok()) continue;
+    ++failures;
+    ASSERT_EQ(data.error().message.rfind("cut.bvh:", 0), 0u) << data.error().message;
+    ASSERT_EQ(data.error().message.find('\n'), std::string::npos) << data.error().message;
+  }
+  EXPECT_GT(failures, int(small.size()) - 5);
+}
+
 TEST(BvhImport, MissingFileIsAnError) {
   auto data = load_bvh("/nonexistent/walk.bvh");
   ASSERT_FALSE(data.ok());

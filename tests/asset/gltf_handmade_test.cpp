@@ -318,6 +318,19 @@ TEST(GltfHandmade, VrmHumanoidIsKept) {
   EXPECT_EQ(json::parse(model->extras["vrm_human_bones"])["hips"], "J_Hips");
 }
 
+// Every prefix of a small valid .gltf fails with one line naming the file, never a crash.
+TEST(GltfHandmade, EveryTruncationGivesOneLine) {
+  const auto dir = test::scratch_dir("truncated_json");
+  const std::string text = animated("LINEAR", {0, 0, 0, 1, 0, kS, 0, kS}, {0, 0, 0, 3, 0, 0}).dump();
+  for (size_t keep = 0; keep < text.size(); keep += 7) {
+    test::write_text(dir / "cut.gltf", text.substr(0, keep));
+    auto model = load_gltf((dir / "cut.gltf").string());
+    ASSERT_FALSE(model.ok()) << keep;
+    ASSERT_NE(model.error().message.find("cut.gltf"), std::string::npos) << model.error().message;
+    ASSERT_EQ(model.error().message.find('\n'), std::string::npos) << model.error().message;
+  }
+}
+
 TEST(GltfHandmade, TruncatedAndGarbageGlb) {
   const std::string path = test::shared_data("characters/RobotExpressive.glb");
   if (!fs::exists(path)) GTEST_SKIP() << "absent: " << path;
