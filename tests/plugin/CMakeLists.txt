@@ -2,7 +2,7 @@
 # test folder so they never land in the real bin/plugins/.
 set(DEIXIS_PLUGIN_FIXTURE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
 set(fixture_targets)
-foreach(fixture good_animation good_device no_entry abi_mismatch abi_liar init_fails
+foreach(fixture good_animation good_device host_checks no_entry abi_mismatch abi_liar init_fails
                 dup_a dup_b small_struct)
   deixis_add_plugin(fixture_${fixture} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/${fixture}.cpp
                     OUTPUT_DIR ${DEIXIS_PLUGIN_FIXTURE_DIR})

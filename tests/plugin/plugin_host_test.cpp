@@ -65,6 +65,14 @@ TEST(PluginHost, DeviceApiStructTooSmall) { expect_failure("small_struct", "dx_d
 TEST(PluginHost, UnresolvedSymbol) { expect_failure("unresolved", "undefined symbol: dx_fixture_symbol_nobody_defines"); }
 TEST(PluginHost, NotALibrary) { expect_failure("not_elf", "cannot load"); }
 
+TEST(PluginHost, HostFunctionsCheckStructSizesAndNames) {
+  TestHost test;
+  const dx::PluginRecord& record = test.host.load(fixture("host_checks"));
+  EXPECT_EQ(record.status, dx::PluginStatus::Ok) << record.reason;
+  EXPECT_EQ(test.host.find_operation("fixture.small"), nullptr);
+  EXPECT_EQ(test.host.operation_names(), (std::vector<std::string>{"fixture.probe"}));
+}
+
 TEST(PluginHost, FailedInitDropsOperationsItRegistered) {
   TestHost test;
   test.host.load(fixture("init_fails"));
@@ -94,7 +102,7 @@ TEST(PluginHost, LoadAllGoesOnPastBrokenPlugins) {
   const auto plugins = test.host.plugins();
   size_t ok = 0, failed = 0;
   for (const auto& record : plugins) (record.status == dx::PluginStatus::Ok ? ok : failed)++;
-  EXPECT_EQ(ok, 3u);      // good_animation, good_device, dup_a
+  EXPECT_EQ(ok, 4u);      // good_animation, good_device, host_checks, dup_a
   EXPECT_EQ(failed, 8u);  // abi_liar, abi_mismatch, dup_b, init_fails, no_entry, not_elf, small_struct, unresolved
   EXPECT_EQ(test.lines.size(), failed);
   EXPECT_NE(test.host.find_operation("fixture.scale"), nullptr);

@@ -65,6 +65,8 @@ TEST(PluginsCommand, JsonListsGoodAndBrokenPluginsWithReasons) {
   EXPECT_EQ(plugins.at("fixture_good_animation")["status"], "ok");
   ASSERT_TRUE(plugins.count("fixture_good_device"));
   EXPECT_EQ(plugins.at("fixture_good_device")["kind"], "device");
+  ASSERT_TRUE(plugins.count("fixture_host_checks"));
+  EXPECT_EQ(plugins.at("fixture_host_checks")["status"], "ok") << plugins.at("fixture_host_checks")["reason"];
   ASSERT_TRUE(plugins.count("fixture_dup_a"));
   EXPECT_EQ(plugins.at("fixture_dup_a")["status"], "ok");
 
