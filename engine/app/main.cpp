@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   root.name("deixis");
   root.set_version_flag("--version", std::string(DEIXIS_VERSION));
   root.require_subcommand(1);
+  root.fallthrough();  // global options (--plugin-path, --log-level) also work after the subcommand
   root.add_option("--plugin-path", context.options.plugin_paths,
                   "Extra folder to search for plugins (also DEIXIS_PLUGIN_PATH, colon-separated)");
   root.add_option("--log-level", context.options.log_level, "debug, info, warn or error")
