@@ -33,11 +33,9 @@ float shadow_factor(vec3 world, float ndl) {
   vec2 uv = ndc.xy * 0.5 + 0.5;
   if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || ndc.z > 1.0) return 1.0;
   float bias = 0.0015 + 0.003 * (1.0 - ndl);
-  float texel = frame.params.x;
-  float lit = 0.0;
-  for (int y = -1; y <= 1; ++y)
-    for (int x = -1; x <= 1; ++x) lit += texture(shadow_map, vec3(uv + vec2(x, y) * texel, ndc.z - bias));
-  return lit / 9.0;
+  // One tap: the linear-filtered comparison sampler already blends 2x2 texels (cheap PCF,
+  // which matters on CPU rasterisers such as lavapipe).
+  return texture(shadow_map, vec3(uv, ndc.z - bias));
 }
 
 vec3 tonemap(vec3 x) {

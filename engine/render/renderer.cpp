@@ -807,8 +807,10 @@ glm::mat4 Renderer::Impl::light_matrix(const Scene& scene) const {
   for (const auto& c : scene.characters)
     if (c.visible && c.model >= 0 && size_t(c.model) < models.size())
       grow(c.transform, models[size_t(c.model)]->info.bounds_min - glm::vec3(0.3f), models[size_t(c.model)]->info.bounds_max + glm::vec3(0.3f));
+  // Scenery (floor, walls) receives shadows but does not cast them: the frustum then covers
+  // only what casts, which keeps the shadow map sharp and cheap to fill.
   for (const auto& o : scene.objects)
-    if (o.visible) grow(o.transform, o.local_min, o.local_max);
+    if (o.visible && o.selectable) grow(o.transform, o.local_min, o.local_max);
   const glm::vec3 centre = 0.5f * (lo + hi);
   const float radius = std::max(0.5f * glm::length(hi - lo), 0.5f);
   const glm::vec3 dir = glm::normalize(scene.lighting.key_direction);
@@ -989,7 +991,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
       vkCmdBindVertexBuffers(cmd, 0, 1, &r.shape_vertices.buffer, &zero);
       vkCmdBindIndexBuffer(cmd, r.shape_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
       for (const auto& o : scene.objects)
-        if (o.visible && o.model < 0) r.record_shape(cmd, o.shape, o.transform, glm::vec4(1.0f), kFlagShadow);
+        if (o.visible && o.selectable && o.model < 0) r.record_shape(cmd, o.shape, o.transform, glm::vec4(1.0f), kFlagShadow);
     }
     vkCmdEndRenderPass(cmd);
   }

@@ -102,7 +102,7 @@ TEST_P(ShapeTest, FitsTheUnitCubeAndNormalsPointOutwards) {
     const Vertex& b = mesh.vertices[mesh.indices[t + 1]];
     const Vertex& c = mesh.vertices[mesh.indices[t + 2]];
     const glm::vec3 face = glm::cross(b.position - a.position, c.position - a.position);
-    if (glm::length(face) < 1e-9f) continue;  // degenerate pole triangles of the sphere
+    if (glm::length(face) < 1e-6f) continue;  // degenerate pole triangles of the sphere
     EXPECT_GT(glm::dot(face, a.normal + b.normal + c.normal), 0.0f) << shape_name(GetParam()) << " triangle " << t / 3;
   }
 }

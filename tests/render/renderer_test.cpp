@@ -54,7 +54,8 @@ Stage load(Renderer& renderer, const std::string& scenario, const std::string& c
 }
 
 const std::string kTrainer = std::string(DEIXIS_SOURCE_DIR) + "/content/characters/trainer.glb";
-const std::string kScenario = std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json";
+// A frozen copy of content/scenarios/default.json, so content edits do not move the goldens.
+const std::string kScenario = std::string(DEIXIS_SOURCE_DIR) + "/tests/render/data/golden_scenario.json";
 const std::string kRobot = std::string(DEIXIS_SHARED_DATA_DIR) + "/characters/RobotExpressive.glb";
 
 TEST(Golden, Trainer) {

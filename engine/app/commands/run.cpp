@@ -5,6 +5,11 @@
 #include "deixis/app/command.hpp"
 #include "deixis/render/stage.hpp"
 #include "deixis/render/viewer.hpp"
+#if DEIXIS_RUN_POINTING
+#include <fstream>
+
+#include "deixis/app/pointing_session.hpp"
+#endif
 
 namespace dx::app {
 namespace {
@@ -18,6 +23,11 @@ struct RunJob {
   bool no_vsync = false;
   bool no_msaa = false;
   bool validation = false;
+  std::string db = "content/gestures/default.db";
+  std::string cluster = "point";
+  bool no_pointing = false;
+  bool hold_stroke = false;
+  std::string report;
   render::ViewerOptions viewer;
 
   int Run() {
@@ -35,8 +45,25 @@ struct RunJob {
                                 !std::filesystem::exists(scenario_path);
     viewer.stage.scenario_path = (scenario == "none" || bare_character) ? "" : scenario_path;
     viewer.stage.character_path = character.empty() ? "" : resolve_content_path(character);
+#if DEIXIS_RUN_POINTING
+    // Pointing (docs/rendering.md): a database that cannot be loaded leaves the viewer running;
+    // the panel and one line here say why.
+    std::unique_ptr<PointingSession> pointing;
+    if (!no_pointing) {
+      pointing = std::make_unique<PointingSession>(PointingOptions{resolve_content_path(db), cluster, hold_stroke});
+      if (!pointing->available()) std::fprintf(stderr, "deixis: pointing unavailable: %s\n", pointing->load_error().c_str());
+    }
+    auto result = pointing ? render::run_viewer(viewer, pointing->hooks()) : render::run_viewer(viewer);
+    if (!result) return fail(result.error().message);
+    if (!report.empty()) {
+      const nlohmann::ordered_json json = pointing ? pointing->report_json() : nlohmann::ordered_json{{"status", "off"}};
+      std::ofstream out(report);
+      if (!(out << json.dump(2) << "\n")) return fail(report + ": cannot write the report");
+    }
+#else
     auto result = render::run_viewer(viewer);
     if (!result) return fail(result.error().message);
+#endif
     if (!result->windowed) std::fprintf(stderr, "deixis: wrote %d frames to %s\n", result->frames_drawn, result->frames_dir.c_str());
     if (result->validation.errors + result->validation.warnings > 0)
       return fail(fmt::format("vulkan validation reported {} errors and {} warnings", result->validation.errors,
@@ -66,6 +93,13 @@ void setup(CLI::App& root, AppContext& context) {
   command->add_flag("--no-vsync", job->no_vsync, "Present without waiting for vertical sync");
   command->add_flag("--no-msaa", job->no_msaa, "Disable 4x multisampling");
   command->add_flag("--validation", job->validation, "Enable Vulkan validation layers; any message fails");
+#if DEIXIS_RUN_POINTING
+  command->add_option("--db", job->db, "Gesture database for pointing")->capture_default_str();
+  command->add_option("--cluster", job->cluster, "Cluster of pointing examples")->capture_default_str();
+  command->add_flag("--no-pointing", job->no_pointing, "Selecting an object does not make the trainer point");
+  command->add_flag("--hold-stroke", job->hold_stroke, "Hold the stroke posture instead of returning to rest");
+  command->add_option("--report", job->report, "Write the last pointing result as JSON at exit");
+#endif
   command->callback([job, &context] { context.exit_code = job->Run(); });
 }
 
