@@ -35,10 +35,7 @@ Result<blend::ArmIkSolver> choose_ik(const std::string& name, const ClusterSourc
   if (name == "builtin") return blend::ArmIkSolver{};
   if (name == "limits" || name == "nolimits")
     return blend::make_limited_ik_solver(source.cluster.skeleton, source.joints, name == "limits");
-  if (name == "auto") {
-    if (!blend::have_limited_ik()) return blend::ArmIkSolver{};
-    return blend::make_limited_ik_solver(source.cluster.skeleton, source.joints, false);
-  }
+  if (name == "auto") return blend::ArmIkSolver{};  // see point.cpp
   return make_error("--ik '{}': expected auto, builtin, limits or nolimits", name);
 }
 
@@ -56,7 +53,7 @@ struct Workspace {
 struct EvalPointJob {
   std::string db = "content/gestures/default.db";
   std::string cluster = "point";
-  std::string ik = "auto";
+  std::string ik = "builtin";
   int targets = 1000;
   unsigned seed = 1;
   bool json = false;
@@ -130,7 +127,7 @@ struct EvalPointJob {
 struct EvalLooJob {
   std::string db = "content/gestures/default.db";
   std::string cluster = "point";
-  std::string ik = "auto";
+  std::string ik = "builtin";
   float distance_m = 2.0f;
   bool json = false;
 

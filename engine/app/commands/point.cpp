@@ -20,6 +20,14 @@
 
 #include "deixis/asset/scenario.hpp"
 
+#if __has_include("deixis/render/renderer.hpp") && __has_include("deixis/render/stage.hpp")
+#include "deixis/render/renderer.hpp"
+#include "deixis/render/stage.hpp"
+#define DEIXIS_POINT_HAS_RENDER 1
+#else
+#define DEIXIS_POINT_HAS_RENDER 0
+#endif
+
 namespace dx::app {
 namespace {
 
@@ -36,8 +44,8 @@ struct PointJob {
   std::string cluster = "point";
   std::string arm = "auto";
   std::string origin = "shoulder";
-  std::string ik = "auto";
-  float cone_deg = 25.0f;
+  std::string ik = "builtin";
+  float cone_deg = 45.0f;
   std::string character = "content/characters/trainer.glb";
   std::string out;
   std::string render;
@@ -102,10 +110,9 @@ Result<TargetInfo> resolve_target(const PointJob& job) {
 Result<ArmIkSolver> choose_ik(const std::string& name, const ClusterSource& source) {
   if (name == "builtin") return ArmIkSolver{};
   if (name == "limits" || name == "nolimits") return blend::make_limited_ik_solver(source.cluster.skeleton, source.joints, name == "limits");
-  if (name == "auto") {
-    if (!blend::have_limited_ik()) return ArmIkSolver{};
-    return blend::make_limited_ik_solver(source.cluster.skeleton, source.joints, false);
-  }
+  // auto: the built-in solver. (The ik plugin's solver gave large joint changes on the Bandai
+  // skeleton in eval loo; until that is understood it is opt-in.)
+  if (name == "auto") return ArmIkSolver{};
   return make_error("--ik '{}': expected auto, builtin, limits or nolimits", name);
 }
 
@@ -117,7 +124,8 @@ nlohmann::ordered_json result_json(const SolveResult& r, const ClusterSource& so
   return {{"status", blend::to_string(r.status)},
           {"reason", r.reason},
           {"arm", arm_name(source.arm)},
-          {"cluster", source.cluster.name + (source.mirrored ? " (mirrored)" : "")},
+          {"cluster", source.cluster.name},
+          {"mirrored", source.mirrored},
           {"weights", weights},
           {"iterations", r.iterations},
           {"blend_error_mm", r.blend_error_mm},
@@ -145,13 +153,57 @@ Status write_gesture(const std::string& path, const std::string& character, cons
   return save_gltf_animation(path, source.cluster.skeleton, {motion}, model ? &*model : nullptr);
 }
 
+#if DEIXIS_POINT_HAS_RENDER
+// Draws the stroke frame on the scenario's stage: the character in the IK-corrected stroke
+// posture, the cone (apex, axis, half-angle used), the finger ray and the target marker.
+Status render_stroke(const PointJob& job, const ClusterSource& source, const SolveResult& result, const TargetInfo& target) {
+  render::RendererOptions options;
+  options.width = 960;
+  options.height = 720;
+  options.ui = false;
+  auto renderer = render::Renderer::create(options);
+  if (!renderer) return renderer.error();
+  render::StageOptions stage_options;
+  const std::string scenario_path = resolve_content_path(job.scenario);
+  if (std::filesystem::exists(scenario_path)) stage_options.scenario_path = scenario_path;
+  else stage_options.character_path = resolve_content_path(job.character);
+  auto stage = render::load_stage(**renderer, stage_options);
+  if (!stage) return stage.error();
+  render::CharacterDraw& character = stage->scene.characters.at(0);
+  const Skeleton& skeleton = source.cluster.skeleton;
+  const size_t joints = (*renderer)->model_info(character.model).model.skeleton.size();
+  if (joints != skeleton.size())
+    return make_error("the character has {} joints, the cluster's skeleton {}: it cannot show this gesture", joints,
+                      skeleton.size());
+  character.joint_model = model_matrices(skeleton, result.motion.frame(source.cluster.stroke_frame));
+  const glm::mat4& to_world = character.transform;
+  auto world = [&](const glm::vec3& p) { return glm::vec3(to_world * glm::vec4(p, 1.0f)); };
+  auto world_dir = [&](const glm::vec3& d) { return glm::normalize(glm::mat3(to_world) * d); };
+  const glm::vec3 apex = world(result.cone_apex);
+  const float reach = glm::length(target.world - apex);
+  render::DebugDraw& debug = stage->scene.debug;
+  debug.cone(apex, world_dir(result.cone_axis), reach, radians(result.cone_half_angle_deg), glm::vec4(0.2f, 0.6f, 1.0f, 1.0f));
+  const glm::vec3 origin = world(result.final_ray.origin);
+  debug.line(origin, origin + world_dir(result.final_ray.direction) * (1.1f * glm::length(target.world - origin)),
+             glm::vec4(1.0f, 0.3f, 0.1f, 1.0f), render::DebugLayer::FingerRay);
+  debug.marker(target.world, 0.05f, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f), render::DebugLayer::Target);
+  if (!target.object.empty()) stage->scene.selected = stage->find_object(target.object);
+  if (Status s = (*renderer)->draw(stage->scene); !s) return s;
+  auto image = (*renderer)->read_back();
+  if (!image) return image.error();
+  return render::write_png(job.render, *image);
+}
+#endif
+
 int PointJob::Run() const {
   if (at.empty() == target.empty()) return fail("give either --target OBJECT (with --scenario) or --at X,Y,Z", kExitUsage);
   if (arm != "auto" && arm != "right" && arm != "left") return fail("--arm '" + arm + "': expected auto, right or left", kExitUsage);
   if (origin != "shoulder" && origin != "eyes") return fail("--origin '" + origin + "': expected shoulder or eyes", kExitUsage);
   if (!(cone_deg > 0.0f && cone_deg < 90.0f)) return fail("--cone: the half-angle must be in (0, 90) degrees", kExitUsage);
+#if !DEIXIS_POINT_HAS_RENDER
   if (!render.empty())
-    return fail("--render: drawing the stroke frame is not available in this build (see docs/inverse_blending.md)");
+    return fail("--render: drawing the stroke frame is not available in this build (no engine/render)");
+#endif
 
   auto target_info = resolve_target(*this);
   if (!target_info) return fail(target_info.error().message);
@@ -180,6 +232,11 @@ int PointJob::Run() const {
   if (!out.empty()) {
     if (Status s = write_gesture(out, character, **source, *result); !s) return fail(s.message());
   }
+#if DEIXIS_POINT_HAS_RENDER
+  if (!render.empty()) {
+    if (Status s = render_stroke(*this, **source, *result, *target_info); !s) return fail("--render: " + s.message());
+  }
+#endif
   if (json) {
     std::printf("%s\n", result_json(*result, **source).dump(2).c_str());
   } else {

@@ -318,11 +318,19 @@ bool InverseBlendJob::Run() const {
   result.cone_axis = axis;
 
   // Too few examples near the target's direction: say which direction needs demonstrations.
+  // An example "points towards" the point its finger ray reaches at the target's distance
+  // from the apex; its wrist alone can sit far off the apex-target line (a raised hand near
+  // the shoulder points up while its wrist is level with the shoulder).
   float nearest_deg = 180.0f;
-  for (const glm::vec3& p : c.stroke_wrist) {
-    const glm::vec3 v = p - apex;
-    if (glm::length(v) < 1e-9f) continue;
-    nearest_deg = std::min(nearest_deg, degrees(std::acos(std::clamp(glm::dot(glm::normalize(v), axis), -1.0f, 1.0f))));
+  const float reach = glm::length(target - apex);
+  for (size_t i = 0; i < n; ++i) {
+    const glm::vec3 aim = c.stroke_ray[i].origin + reach * c.stroke_ray[i].direction - apex;
+    const glm::vec3 wrist = c.stroke_wrist[i] - apex;
+    for (const glm::vec3& v : {aim, wrist}) {
+      if (glm::length(v) < 1e-9f) continue;
+      nearest_deg =
+          std::min(nearest_deg, degrees(std::acos(std::clamp(glm::dot(glm::normalize(v), axis), -1.0f, 1.0f))));
+    }
   }
   std::vector<float> weights(n, 0.0f);
   ConeWeightsJob cone;
@@ -331,7 +339,10 @@ bool InverseBlendJob::Run() const {
   cone.half_angle_deg = options.cone_half_angle_deg;
   cone.widen_step_deg = options.cone_widen_step_deg;
   cone.max_half_angle_deg = std::max(options.cone_max_half_angle_deg, options.cone_half_angle_deg);
-  cone.positions = c.stroke_wrist;
+  std::vector<glm::vec3> aims(n);
+  for (size_t i = 0; i < n; ++i) aims[i] = c.stroke_ray[i].origin + reach * c.stroke_ray[i].direction;
+  cone.positions = options.cone_points == ConePoints::Aim ? std::span<const glm::vec3>(aims)
+                                                          : std::span<const glm::vec3>(c.stroke_wrist);
   cone.out_weights = weights;
   cone.out_half_angle_deg = &result.cone_half_angle_deg;
   cone.out_widened = &result.cone_widened;

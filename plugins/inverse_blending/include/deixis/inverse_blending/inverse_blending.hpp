@@ -201,6 +201,12 @@ Result<PreparedCluster> prepare_cluster(const Skeleton& skeleton, const ArmJoint
                                         float tip_offset = -1.0f);
 
 enum class ConeOrigin { Shoulder, Eyes };
+// Which point of each example the cone tests.
+//   Wrist: p_i, the stroke wrist position (the paper's choice; assumes the wrist lies near the
+//          line from the apex to what the example points at);
+//   Aim:   the point the example's finger ray reaches at the target's distance from the apex
+//          (robust when the wrist is near the shoulder, e.g. a raised hand pointing up).
+enum class ConePoints { Aim, Wrist };
 // How the blended wrist goal is moved so the finger ray hits the target.
 //   Rotate: rotate the wrist position and orientation rigidly about the shoulder (the hand
 //           keeps its distance from the shoulder, so a reachable blend stays reachable);
@@ -210,8 +216,9 @@ enum class AimMode { Rotate, Translate };
 
 struct SolveOptions {
   ConeOrigin origin = ConeOrigin::Shoulder;
+  ConePoints cone_points = ConePoints::Aim;
   AimMode aim = AimMode::Rotate;
-  float cone_half_angle_deg = 25.0f;
+  float cone_half_angle_deg = 45.0f;
   float cone_widen_step_deg = 5.0f;
   float cone_max_half_angle_deg = 60.0f;
   // No example within this angle of the target direction (seen from the cone's apex):
@@ -219,7 +226,7 @@ struct SolveOptions {
   float max_direction_gap_deg = 35.0f;
   int max_iterations = 8;
   float weight_tolerance = 1e-3f;   // stop when the L1 change of the weights is below this
-  float regularization = 0.1f;      // pull towards the previous weights in the weight update
+  float regularization = 1.0f;      // pull towards the previous weights in the weight update
   float tolerance_mm = 1.0f;        // final pointing error above this: unreachable
   float units_per_metre = 1.0f;     // 100 for centimetre skeletons
   float tip_offset = -1.0f;         // see pointer_ray
