@@ -301,7 +301,7 @@ typedef struct dx_blend_inverse_args {
   int32_t head;                               /* -1 when none */
   dx_vec3 target;                 /* model space */
   float units_per_metre;          /* 0: 1 (metres); 100 for centimetres */
-  float cone_half_angle_deg;      /* 0: 25 */
+  float cone_half_angle_deg;      /* 0: the default, 45 */
   uint32_t origin;                /* 0: shoulder, 1: eyes (head) */
   float tip_offset;               /* < 0: automatic (see docs) */
   uint32_t max_iterations;        /* 0: 8 */
