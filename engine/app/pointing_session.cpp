@@ -1,0 +1,225 @@
+#include "deixis/app/pointing_session.hpp"
+
+#include <algorithm>
+#include <cfloat>
+#include <cstdio>
+
+#include <imgui.h>
+
+#include "deixis/anim/fk.hpp"
+#include "deixis/core/math.hpp"
+
+namespace dx::app {
+namespace {
+
+glm::vec3 to_world(const glm::mat4& transform, const glm::vec3& p) { return glm::vec3(transform * glm::vec4(p, 1.0f)); }
+glm::vec3 to_world_dir(const glm::mat4& transform, const glm::vec3& d) { return glm::normalize(glm::mat3(transform) * d); }
+
+nlohmann::ordered_json vec_json(const glm::vec3& v) { return nlohmann::ordered_json::array({v.x, v.y, v.z}); }
+
+const glm::vec4 kConeColor{0.2f, 0.6f, 1.0f, 1.0f};    // as `deixis point --render`
+const glm::vec4 kRayColor{1.0f, 0.3f, 0.1f, 1.0f};
+const glm::vec4 kTargetColor{1.0f, 0.9f, 0.1f, 1.0f};
+const glm::vec4 kPathColor{0.3f, 1.0f, 0.4f, 1.0f};
+
+}  // namespace
+
+PointingSession::PointingSession(PointingOptions options) : options_(std::move(options)) {
+  // The demonstrated arm now (so a bad file shows at start); the mirrored arm when first needed.
+  auto source = blend::load_cluster_source(options_.db_path, options_.cluster);
+  if (!source) {
+    load_error_ = source.error().message;
+    state_.status = "unavailable";
+    state_.reason = load_error_;
+    return;
+  }
+  sources_.push_back(std::move(*source));
+}
+
+Result<const blend::ClusterSource*> PointingSession::source_for(dx::Arm arm) {
+  for (const auto& source : sources_)
+    if (source->arm == arm) return source.get();
+  auto made = blend::make_cluster_source(sources_.front()->cluster, arm);
+  if (!made) return made.error();
+  sources_.push_back(std::move(*made));
+  return sources_.back().get();
+}
+
+render::ViewerHooks PointingSession::hooks() {
+  render::ViewerHooks hooks;
+  hooks.on_update = [this](render::Stage& stage, double time_s) { update(stage, time_s); };
+  hooks.on_select = [this](render::Stage& stage, int object) { select(stage, object); };
+  hooks.panels.push_back([this] { draw_panel(); });
+  return hooks;
+}
+
+void PointingSession::select(render::Stage&, int) {
+  // Solved on the next update, which knows the time; selecting the same object again replays.
+  handled_selection_ = -2;
+}
+
+void PointingSession::solve(const render::Stage& stage, int object) {
+  state_ = PointingState{};
+  if (object < 0 || size_t(object) >= stage.scene.objects.size()) return;  // cleared: status none
+  const render::ObjectDraw& target = stage.scene.objects[size_t(object)];
+  state_.object = target.name;
+  state_.target_world = target.anchor;
+  auto fail = [&](std::string status, std::string reason) {
+    state_.status = std::move(status);
+    state_.reason = std::move(reason);
+    std::fprintf(stderr, "deixis: pointing at %s: %s\n", state_.object.c_str(), state_.reason.c_str());
+  };
+  if (!available()) return fail("unavailable", load_error_);
+  if (stage.scene.characters.empty()) return fail("error", "the stage has no character");
+  const render::CharacterDraw& character = stage.scene.characters.front();
+
+  // As `deixis point`: the target in the character's model space, the arm on its side (+X is
+  // the character's left), the cluster mirrored when that arm was not demonstrated.
+  const glm::vec3 model_target_m = glm::vec3(glm::inverse(character.transform) * glm::vec4(target.anchor, 1.0f));
+  const dx::Arm arm = model_target_m.x > 0.0f ? dx::Arm::kLeft : dx::Arm::kRight;
+  auto source = source_for(arm);
+  if (!source) return fail("error", source.error().message);
+  const blend::ClusterSource& src = **source;
+  const Skeleton& skeleton = src.cluster.skeleton;
+  if (character.joint_model.size() != skeleton.size())
+    return fail("error", fmt::format("the character has {} joints, cluster '{}' {}: it cannot show this gesture",
+                                     character.joint_model.size(), src.cluster.name, skeleton.size()));
+
+  blend::SolveOptions solve_options;
+  solve_options.units_per_metre = src.units_per_metre;
+  solve_options.tip_offset = src.tip_offset;
+  auto result = blend::solve(src.prepared, model_target_m * src.units_per_metre, solve_options);
+  if (!result) return fail("error", result.error().message);
+
+  state_.status = blend::to_string(result->status);
+  state_.reason = result->reason;
+  state_.source = &src;
+  for (size_t f = 0; f < result->motion.frame_count(); ++f)
+    state_.hand_path_world.push_back(
+        to_world(character.transform, glm::vec3(model_matrices(skeleton, result->motion.frame(f))[size_t(src.joints.hand)][3])));
+  state_.result = std::move(*result);
+  if (!state_.reason.empty()) std::fprintf(stderr, "deixis: pointing at %s: %s\n", state_.object.c_str(), state_.reason.c_str());
+}
+
+void PointingSession::update(render::Stage& stage, double time_s) {
+  // Polling the selection also catches the one made at start (--select), which the viewer
+  // sets without calling on_select.
+  if (handled_selection_ != stage.scene.selected) {
+    handled_selection_ = stage.scene.selected;
+    solve(stage, stage.scene.selected);
+  }
+  if (!state_.result || !state_.source || stage.scene.characters.empty()) return;
+  if (!state_.start_time) state_.start_time = time_s;
+  const blend::SolveResult& result = *state_.result;
+  const double stroke_s = double(state_.source->prepared.stroke_frame) / result.motion.frame_rate;
+  double t = std::max(0.0, time_s - *state_.start_time);
+  if (options_.hold_stroke) t = std::min(t, stroke_s);
+  state_.played_s = t;
+  // sample() clamps to the motion: after its end the trainer stays in the final (rest) frame.
+  render::CharacterDraw& character = stage.scene.characters.front();
+  character.joint_model = model_matrices(state_.source->cluster.skeleton, sample(result.motion, t));
+  draw_debug(stage, character.joint_model);
+}
+
+void PointingSession::draw_debug(render::Stage& stage, const std::vector<glm::mat4>& joint_model) {
+  const blend::SolveResult& result = *state_.result;
+  const blend::ClusterSource& src = *state_.source;
+  const glm::mat4& transform = stage.scene.characters.front().transform;
+  render::DebugDraw& debug = stage.scene.debug;
+  const glm::vec3 target = state_.target_world;
+  if (show_cone_) {
+    const glm::vec3 apex = to_world(transform, result.cone_apex);
+    debug.cone(apex, to_world_dir(transform, result.cone_axis), glm::length(target - apex),
+               radians(result.cone_half_angle_deg), kConeColor);
+  }
+  // The finger ray of the pose drawn now: it sweeps with the arm and meets the target at the stroke.
+  const blend::Ray ray = blend::pointer_ray(src.cluster.skeleton, src.joints, joint_model, src.tip_offset);
+  state_.drawn_ray_world = {to_world(transform, ray.origin), to_world_dir(transform, ray.direction)};
+  state_.drawn = true;
+  if (show_ray_) {
+    const glm::vec3 origin = state_.drawn_ray_world.origin;
+    debug.line(origin, origin + state_.drawn_ray_world.direction * (1.1f * glm::length(target - origin)), kRayColor,
+               render::DebugLayer::FingerRay);
+  }
+  if (show_target_) debug.marker(target, 0.05f, kTargetColor);
+  if (show_trajectory_) debug.polyline(state_.hand_path_world, kPathColor);
+}
+
+void PointingSession::draw_panel() {
+  ImGui::SetNextWindowPos(ImVec2(8, 320), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Pointing");
+  const bool ok = state_.status == "ok";
+  ImGui::Text("Cluster: %s", options_.cluster.c_str());
+  ImGui::TextColored(ok ? ImVec4(0.4f, 1.0f, 0.4f, 1.0f) : ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "Status: %s",
+                     state_.status == "none" ? "select an object" : state_.status.c_str());
+  if (!state_.reason.empty()) ImGui::TextWrapped("%s", state_.reason.c_str());
+  if (state_.result && state_.source) {
+    const blend::SolveResult& r = *state_.result;
+    ImGui::Text("Target: %s", state_.object.c_str());
+    ImGui::Text("Arm: %s%s", arm_name(state_.source->arm), state_.source->mirrored ? " (mirrored cluster)" : "");
+    if (ImGui::CollapsingHeader("Weights", ImGuiTreeNodeFlags_DefaultOpen)) {
+      for (size_t i = 0; i < r.weights.size(); ++i) {
+        if (r.weights[i] <= 0.0f) continue;
+        const std::string label = fmt::format("{} {:.3f}", state_.source->example_names[i], r.weights[i]);
+        ImGui::ProgressBar(r.weights[i], ImVec2(-1.0f, 0.0f), label.c_str());
+      }
+    }
+    ImGui::Text("Iterations: %d%s", r.iterations, r.cone_widened ? " (cone widened)" : "");
+    if (!r.history.empty()) {
+      std::vector<float> errors;
+      for (const blend::IterationRecord& record : r.history) errors.push_back(record.pointing_error_mm);
+      ImGui::PlotLines("##history", errors.data(), int(errors.size()), 0, "blend error per iteration (mm)", 0.0f,
+                       FLT_MAX, ImVec2(-1.0f, 50.0f));
+      for (size_t i = 0; i < r.history.size(); ++i)
+        ImGui::Text("  %zu: %.1f mm  %.2f deg", i + 1, r.history[i].pointing_error_mm, r.history[i].pointing_error_deg);
+    }
+    ImGui::Text("Blend error: %.1f mm / %.2f deg", r.blend_error_mm, r.blend_error_deg);
+    ImGui::Text("Final error: %.4f mm / %.4f deg", r.final_error_mm, r.final_error_deg);
+    ImGui::Text("Max correction: %.2f deg", r.max_correction_deg);
+    ImGui::Text("Solve: %.3f ms", r.solve_ms);
+    if (ImGui::Button("Replay")) state_.start_time.reset();
+  }
+  ImGui::Checkbox("Cone", &show_cone_);
+  ImGui::SameLine();
+  ImGui::Checkbox("Finger ray", &show_ray_);
+  ImGui::Checkbox("Target", &show_target_);
+  ImGui::SameLine();
+  ImGui::Checkbox("Trajectory", &show_trajectory_);
+  ImGui::Checkbox("Hold at stroke", &options_.hold_stroke);
+  ImGui::End();
+}
+
+nlohmann::ordered_json PointingSession::report_json() const {
+  nlohmann::ordered_json out = {{"status", state_.status}, {"reason", state_.reason}, {"cluster", options_.cluster}};
+  if (state_.object.empty()) return out;
+  out["target"] = state_.object;
+  out["target_world"] = vec_json(state_.target_world);
+  if (!state_.result || !state_.source) return out;
+  const blend::SolveResult& r = *state_.result;
+  nlohmann::ordered_json weights = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < r.weights.size(); ++i)
+    if (r.weights[i] > 0.0f) weights.push_back({{"example", state_.source->example_names[i]}, {"weight", r.weights[i]}});
+  nlohmann::ordered_json history = nlohmann::ordered_json::array();
+  for (const blend::IterationRecord& record : r.history) history.push_back(record.pointing_error_mm);
+  out["arm"] = arm_name(state_.source->arm);
+  out["mirrored"] = state_.source->mirrored;
+  out["weights"] = weights;
+  out["iterations"] = r.iterations;
+  out["history_error_mm"] = history;
+  out["blend_error_mm"] = r.blend_error_mm;
+  out["blend_error_deg"] = r.blend_error_deg;
+  out["final_error_mm"] = r.final_error_mm;
+  out["final_error_deg"] = r.final_error_deg;
+  out["max_correction_deg"] = r.max_correction_deg;
+  out["solve_ms"] = r.solve_ms;
+  out["stroke_s"] = double(state_.source->prepared.stroke_frame) / r.motion.frame_rate;
+  out["duration_s"] = r.motion.duration();
+  out["played_s"] = state_.played_s;
+  if (state_.drawn)
+    out["finger_ray_world"] = {{"origin", vec_json(state_.drawn_ray_world.origin)},
+                               {"direction", vec_json(state_.drawn_ray_world.direction)}};
+  return out;
+}
+
+}  // namespace dx::app
