@@ -22,6 +22,7 @@ struct BenchRenderJob {
   bool json = false;
   std::string gpu;
   bool no_msaa = false;
+  uint32_t shadow_size = 1024;
 
   int Run() const {
     auto size = render::parse_size(this->size);
@@ -33,6 +34,7 @@ struct BenchRenderJob {
     options.gpu.gpu = gpu;
     options.msaa = !no_msaa;
     options.ui = false;
+    options.shadow_size = shadow_size;
     auto renderer = render::Renderer::create(options);
     if (!renderer) return fail(renderer.error().message);
     render::StageOptions stage_options;
@@ -107,6 +109,7 @@ void setup(CLI::App& root, AppContext& context) {
   command->add_flag("--json", job->json, "Print one JSON object: fps, frame_ms_median, frame_ms_p99, device");
   command->add_option("--gpu", job->gpu, "Use the Vulkan device whose name contains this (also DEIXIS_GPU)");
   command->add_flag("--no-msaa", job->no_msaa, "Disable 4x multisampling");
+  command->add_option("--shadow-size", job->shadow_size, "Shadow map texels per side (0: no shadow pass)")->capture_default_str();
   command->callback([job, &context] { context.exit_code = job->Run(); });
 }
 
