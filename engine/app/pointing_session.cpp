@@ -138,15 +138,17 @@ void PointingSession::draw_debug(render::Stage& stage, const std::vector<glm::ma
   state_.drawn = true;
   if (show_ray_) {
     const glm::vec3 origin = state_.drawn_ray_world.origin;
-    debug.line(origin, origin + state_.drawn_ray_world.direction * (1.1f * glm::length(target - origin)), kRayColor,
-               render::DebugLayer::FingerRay);
+    // Past the target by a hand's breadth or more, so the ray shows even when the fingertip is close.
+    const float length = std::max(1.1f * glm::length(target - origin), glm::length(target - origin) + 0.25f);
+    debug.line(origin, origin + state_.drawn_ray_world.direction * length, kRayColor, render::DebugLayer::FingerRay);
   }
   if (show_target_) debug.marker(target, 0.05f, kTargetColor);
   if (show_trajectory_) debug.polyline(state_.hand_path_world, kPathColor);
 }
 
 void PointingSession::draw_panel() {
-  ImGui::SetNextWindowPos(ImVec2(8, 320), ImGuiCond_FirstUseEver);
+  // Top right, clear of the "Scene" panel at the top left.
+  ImGui::SetNextWindowPos(ImVec2(std::max(8.0f, ImGui::GetIO().DisplaySize.x - 308.0f), 8.0f), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_FirstUseEver);
   ImGui::Begin("Pointing");
   const bool ok = state_.status == "ok";

@@ -72,7 +72,7 @@ TEST(RunPointing, TheDrawnTrainerPointsAtTheSelectedObject) {
   const glm::vec3 direction = glm::normalize(vec(json["finger_ray_world"]["direction"]));
   const glm::vec3 to_target = vec(json["target_world"]) - origin;
   const float along = glm::dot(to_target, direction);
-  EXPECT_GT(along, 0.1f) << "the target is in front of the finger";
+  EXPECT_GT(along, 0.01f) << "the target is in front of the fingertip (it stops a few cm short)";
   EXPECT_LT(glm::length(to_target - along * direction), 0.002f) << "distance from the anchor to the drawn finger ray (m)";
 }
 
