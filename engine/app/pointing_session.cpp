@@ -1,7 +1,6 @@
 #include "deixis/app/pointing_session.hpp"
 
 #include <algorithm>
-#include <cfloat>
 #include <cstdio>
 
 #include <imgui.h>
@@ -171,8 +170,9 @@ void PointingSession::draw_panel() {
     if (!r.history.empty()) {
       std::vector<float> errors;
       for (const blend::IterationRecord& record : r.history) errors.push_back(record.pointing_error_mm);
-      ImGui::PlotLines("##history", errors.data(), int(errors.size()), 0, "blend error per iteration (mm)", 0.0f,
-                       FLT_MAX, ImVec2(-1.0f, 50.0f));
+      const float top = *std::max_element(errors.begin(), errors.end());
+      ImGui::PlotLines("##history", errors.data(), int(errors.size()), 0, "blend error per iteration", 0.0f,
+                       std::max(1.0f, 1.1f * top), ImVec2(-1.0f, 50.0f));
       for (size_t i = 0; i < r.history.size(); ++i)
         ImGui::Text("  %zu: %.1f mm  %.2f deg", i + 1, r.history[i].pointing_error_mm, r.history[i].pointing_error_deg);
     }
