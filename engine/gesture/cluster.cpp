@@ -105,9 +105,9 @@ bool is_descendant(const Skeleton& skeleton, int joint, int ancestor) {
   return false;
 }
 
-Result<ArmChain> find_arm_chain_by_names(const Skeleton& skeleton, Arm arm) {
+Result<GestureArmJoints> find_arm_chain_by_names(const Skeleton& skeleton, Arm arm) {
   const int want_side = arm == Arm::kRight ? 1 : -1;
-  ArmChain chain;
+  GestureArmJoints chain;
   auto assign = [](int& slot, int joint) {
     if (slot < 0) slot = joint;
   };
@@ -136,7 +136,7 @@ Result<ArmChain> find_arm_chain_by_names(const Skeleton& skeleton, Arm arm) {
 
 // Drops optional joints that do not hang where they should (a badly named joint elsewhere)
 // and checks the required chain shoulder -> upper arm -> forearm -> hand.
-Result<ArmChain> check_chain(const Skeleton& skeleton, ArmChain chain, Arm arm) {
+Result<GestureArmJoints> check_chain(const Skeleton& skeleton, GestureArmJoints chain, Arm arm) {
   const char* side = arm_name(arm);
   if (!is_descendant(skeleton, chain.lower_arm, chain.upper_arm) ||
       !is_descendant(skeleton, chain.hand, chain.lower_arm) || chain.lower_arm == chain.upper_arm ||
@@ -167,10 +167,10 @@ Result<ArmChain> check_chain(const Skeleton& skeleton, ArmChain chain, Arm arm) 
 
 }  // namespace
 
-Result<ArmChain> find_arm_chain(const Skeleton& skeleton, Arm arm, const HumanoidOptions& humanoid) {
+Result<GestureArmJoints> find_arm_chain(const Skeleton& skeleton, Arm arm, const HumanoidOptions& humanoid) {
   // Humanoid roles first (VRM data, mapping files, the shared name matcher); the local name
   // patterns fill any arm role it leaves out, e.g. on a skeleton with no legs.
-  ArmChain chain;
+  GestureArmJoints chain;
   const std::string side = arm_name(arm);
   if (auto mapping = map_humanoid(skeleton, humanoid)) {
     auto role = [&](const char* suffix) { return mapping->joint(side + suffix).value_or(-1); };

@@ -25,7 +25,7 @@ Result<Arm> parse_arm(std::string_view text);   // "right" / "left"
 
 // Joint indices of one arm. Found by humanoid roles (rightShoulder, rightUpperArm,
 // rightLowerArm, rightHand, rightIndexProximal/Intermediate/Distal).
-struct ArmChain {
+struct GestureArmJoints {
   int shoulder = -1;            // clavicle; -1 when the skeleton has none
   int upper_arm = -1;
   int lower_arm = -1;
@@ -40,7 +40,7 @@ struct ArmChain {
 // patterns (UpperArm_R, RightForeArm, Index2R...). Optional joints that do not hang below
 // the hand are dropped; an index tip is an only child of the distal joint. Fails, naming the
 // missing role, when the skeleton has no such arm.
-Result<ArmChain> find_arm_chain(const Skeleton& skeleton, Arm arm, const HumanoidOptions& humanoid = {});
+Result<GestureArmJoints> find_arm_chain(const Skeleton& skeleton, Arm arm, const HumanoidOptions& humanoid = {});
 
 // How the pointing ray is found on a skeleton.
 struct PointingOptions {
@@ -67,7 +67,7 @@ struct PointingFrame {
 
 // The arm chain plus the pointing-ray model of one skeleton, resolved once.
 struct PointerRig {
-  ArmChain chain;
+  GestureArmJoints chain;
   Arm arm = Arm::kRight;
   bool uses_finger = false;       // ray from the index finger (else from the hand axis)
   glm::vec3 hand_axis_local{1.0f, 0.0f, 0.0f};  // unit, hand frame (used without finger)

@@ -21,7 +21,7 @@ Skeleton chain_skeleton(const std::vector<std::string>& names) {
   return s;
 }
 
-TEST(ArmChain, VrmStyleNames) {
+TEST(GestureArmJoints, VrmStyleNames) {
   const Skeleton s = test::make_arm_skeleton();
   auto chain = find_arm_chain(s, Arm::kRight);
   ASSERT_TRUE(chain) << chain.error().message;
@@ -37,7 +37,7 @@ TEST(ArmChain, VrmStyleNames) {
   EXPECT_FALSE(left->has_index_finger());
 }
 
-TEST(ArmChain, MocapAndMixamoNames) {
+TEST(GestureArmJoints, MocapAndMixamoNames) {
   auto bandai = find_arm_chain(chain_skeleton({"Hips", "Chest", "Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R"}), Arm::kRight);
   ASSERT_TRUE(bandai) << bandai.error().message;
   EXPECT_EQ(bandai->shoulder, 2);
@@ -56,7 +56,7 @@ TEST(ArmChain, MocapAndMixamoNames) {
   EXPECT_EQ(mixamo->index_tip, 9);
 }
 
-TEST(ArmChain, MissingArmIsNamed) {
+TEST(GestureArmJoints, MissingArmIsNamed) {
   auto none = find_arm_chain(chain_skeleton({"Hips", "Spine", "Head"}), Arm::kLeft);
   ASSERT_FALSE(none);
   EXPECT_NE(none.error().message.find("left"), std::string::npos) << none.error().message;

@@ -66,7 +66,7 @@ Result<std::unique_ptr<ClusterSource>> make_cluster_source(GestureCluster cluste
   }
   auto rig = make_pointer_rig(c.skeleton, source->arm, c.pointing);
   if (!rig) return make_error("cluster '{}': {}", c.name, rig.error().message);
-  const ArmChain& chain = rig->chain;
+  const GestureArmJoints& chain = rig->chain;
   ArmJoints& joints = source->joints;
   joints.clavicle = chain.shoulder;
   joints.upper_arm = chain.upper_arm;
