@@ -41,13 +41,15 @@ glm::vec4 evaluate(const Track& track, double t) {
   if (t <= times.front()) return load(track.value(0), n);
   if (t >= times.back()) return load(track.value(times.size() - 1), n);
   // First key strictly after t; the key before it is at or before t.
-  const size_t next = std::upper_bound(times.begin(), times.end(), float(t)) - times.begin();
+  // Clamped: t is below times.back() as a double but may round up to it as a float.
+  const size_t found = std::upper_bound(times.begin(), times.end(), float(t)) - times.begin();
+  const size_t next = std::clamp<size_t>(found, 1, times.size() - 1);
   const size_t key = next - 1;
   const glm::vec4 a = load(track.value(key), n);
   if (track.interpolation == Interpolation::kStep) return a;
   const glm::vec4 b = load(track.value(next), n);
   const double dt = double(times[next]) - double(times[key]);
-  const float s = dt > 0.0 ? float((t - times[key]) / dt) : 0.0f;
+  const float s = dt > 0.0 ? std::clamp(float((t - times[key]) / dt), 0.0f, 1.0f) : 0.0f;
   if (track.interpolation == Interpolation::kLinear) {
     if (!track.is_rotation) return glm::mix(a, b, s);
     glm::quat qa = to_quat(a), qb = to_quat(b);
