@@ -53,7 +53,8 @@ case "${1:-}" in
     (cd build && ctest --output-on-failure -j"$(nproc)" --timeout 600)
     # Sanitizer build of the same tests. Leak checking stays off: the Vulkan loader and
     # Mesa keep process-lifetime allocations that LeakSanitizer would report.
-    configure_and_build build-asan -DCMAKE_BUILD_TYPE=Debug -DDEIXIS_SANITIZE=ON -DDEIXIS_BUILD_BENCHMARKS=OFF
+    # -O1 keeps the sanitized tests fast enough for CI while keeping useful stack traces.
+    configure_and_build build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" -DDEIXIS_SANITIZE=ON -DDEIXIS_BUILD_BENCHMARKS=OFF
     (cd build-asan && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
        ctest --output-on-failure -j"$(nproc)" --timeout 900)
     ;;
