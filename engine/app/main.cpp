@@ -1,3 +1,4 @@
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -36,6 +37,11 @@ static std::string executable_dir() {
 
 int main(int argc, char** argv) {
   using namespace dx::app;
+  // lavapipe allocates and frees large vertex buffers on every draw. With glibc's default
+  // thresholds each is a fresh mmap that page-faults again, which cost more than the drawing
+  // itself (4x on the trainer); keep such blocks in the heap instead.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   AppContext context;
   context.executable_dir = executable_dir();
 
