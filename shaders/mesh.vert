@@ -1,33 +1,22 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Skinned and rigid meshes; also the depth-only shadow pass (flag 8).
+#include "common.glsl"
+
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
 layout(location = 3) in uvec4 in_joints;
 layout(location = 4) in vec4 in_weights;
 
-layout(set = 0, binding = 0) uniform Frame {
-  mat4 view_proj;
-  mat4 light_view_proj;
-  vec4 camera_pos;
-  vec4 key_dir;
-  vec4 key_color;
-  vec4 sky;
-  vec4 ground;
-  vec4 background;
-  vec4 params;  // x: shadow texel size, y: ground half size
-} frame;
 layout(std430, set = 0, binding = 1) readonly buffer Joints { mat4 joints[]; };
-
-layout(push_constant) uniform Draw {
-  mat4 model;
-  vec4 color;
-  ivec4 info;  // x: first joint matrix, y: flags (1 skinned, 2 ground, 4 selected, 8 shadow pass)
-} draw;
 
 layout(location = 0) out vec3 out_world;
 layout(location = 1) out vec3 out_normal;
 layout(location = 2) out vec2 out_uv;
+layout(location = 3) out vec3 out_shadow;  // shadow-map uv and biased depth
+layout(location = 4) out vec3 out_lit;     // vertex-lit: final colour in light
+layout(location = 5) out vec3 out_shade;   // vertex-lit: final colour in shadow
 
 void main() {
   mat4 local = mat4(1.0);
@@ -42,4 +31,22 @@ void main() {
   out_normal = mat3(world) * in_normal;
   out_uv = in_uv;
   gl_Position = ((draw.info.y & 8) != 0 ? frame.light_view_proj : frame.view_proj) * position;
+
+  // The light's projection is orthographic (w = 1) and affine, so interpolating it from the
+  // vertices is exact and saves a matrix product per pixel.
+  vec3 n = normalize(out_normal);
+  float ndl = max(dot(n, -frame.key_dir.xyz), 0.0);
+  vec4 light = frame.light_view_proj * position;
+  out_shadow = vec3(light.xy * 0.5 + 0.5, light.z - shadow_bias(ndl));
+
+  // Matte untextured surfaces have no view-dependent term: light them here, in light and in
+  // shadow, and let the fragment shader pick by the shadow map. Exact on flat faces (boxes,
+  // walls); Gouraud on curved ones.
+  out_lit = vec3(0.0);
+  out_shade = vec3(0.0);
+  if (has(kVertexLit)) {
+    vec3 ambient = draw.color.rgb * ambient_light(n);
+    out_lit = gamma_encode(tonemap(ambient + draw.color.rgb * frame.key_color.rgb * ndl));
+    out_shade = gamma_encode(tonemap(ambient));
+  }
 }

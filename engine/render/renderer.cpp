@@ -1,6 +1,7 @@
 #include "deixis/render/renderer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cstdlib>
 #include <cstring>
@@ -17,7 +18,24 @@ namespace {
 
 constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
-constexpr uint32_t kFlagSkinned = 1, kFlagGround = 2, kFlagSelected = 4, kFlagShadow = 8;
+// 16 bits are plenty over the light frustum's depth and halve the shadow pass's memory traffic.
+constexpr VkFormat kShadowFormat = VK_FORMAT_D16_UNORM;
+// Push-constant flags read by the vertex shader.
+constexpr uint32_t kFlagSkinned = 1, kFlagSelected = 4, kFlagShadow = 8;
+// Fragment and vertex variants: specialization constant 0 of mesh.vert/mesh.frag (common.glsl).
+constexpr uint32_t kVariantTextured = 1, kVariantGround = 2, kVariantSelected = 4, kVariantGlossy = 8,
+                   kVariantVertexLit = 16, kVariantMask = 31;
+// The pipeline cache key: a variant plus the double-sided (no culling) bit.
+constexpr uint32_t kKeyDoubleSided = 32, kPipelineKeyMask = 63;
+// Materials rougher than this get no specular highlight (it would be broad and faint).
+constexpr float kGlossyRoughness = 0.8f;
+
+enum class PipelineKind { Mesh, Shadow, Lines };
+struct PipelineSpec {
+  PipelineKind kind;
+  uint32_t variant;
+  bool double_sided;
+};
 
 struct FrameUniforms {
   glm::mat4 view_proj;
@@ -44,6 +62,7 @@ struct GpuModel {
   std::vector<std::vector<DrawRange>> meshes;  // per Model::meshes entry
   std::vector<GpuImage> textures;
   std::vector<VkDescriptorSet> material_sets;  // per material
+  std::vector<uint32_t> material_keys;         // per material: kVariantTextured | kVariantGlossy | kKeyDoubleSided
 };
 
 glm::vec3 srgb_to_linear(glm::vec3 c) { return glm::pow(glm::max(c, glm::vec3(0.0f)), glm::vec3(2.2f)); }
@@ -91,7 +110,12 @@ struct Renderer::Impl {
   // Pipelines and resources.
   VkDescriptorSetLayout frame_layout = VK_NULL_HANDLE, material_layout = VK_NULL_HANDLE;
   VkPipelineLayout mesh_layout = VK_NULL_HANDLE;
-  VkPipeline mesh_pipeline = VK_NULL_HANDLE, shadow_pipeline = VK_NULL_HANDLE, line_pipeline = VK_NULL_HANDLE;
+  VkShaderModule mesh_vert = VK_NULL_HANDLE, mesh_frag = VK_NULL_HANDLE, line_vert = VK_NULL_HANDLE,
+                 line_frag = VK_NULL_HANDLE;
+  std::array<VkPipeline, kPipelineKeyMask + 1> mesh_pipelines{};  // by key, built on first use
+  std::array<VkPipeline, 2> shadow_pipelines{};                  // [double-sided]
+  VkPipeline line_pipeline = VK_NULL_HANDLE;
+  VkPipeline bound_pipeline = VK_NULL_HANDLE;  // while recording
   VkDescriptorPool pool = VK_NULL_HANDLE, ui_pool = VK_NULL_HANDLE;
   VkDescriptorSet frame_set = VK_NULL_HANDLE, default_material = VK_NULL_HANDLE;
   VkSampler texture_sampler = VK_NULL_HANDLE, shadow_sampler = VK_NULL_HANDLE;
@@ -115,6 +139,9 @@ struct Renderer::Impl {
   Status create_targets(uint32_t w, uint32_t h);
   void destroy_targets();
   Status create_pipelines();
+  VkPipeline build_pipeline(const PipelineSpec& spec);
+  VkPipeline mesh_pipeline(uint32_t key);
+  void bind(VkCommandBuffer cmd, VkPipeline pipeline);
   Result<VkShaderModule> load_shader(const std::string& name);
   Status create_resources();
   Status init_ui();
@@ -126,7 +153,8 @@ struct Renderer::Impl {
   void record_model(VkCommandBuffer cmd, const GpuModel& model, const glm::mat4& transform,
                     const std::vector<glm::mat4>& joint_model, const std::vector<int>& skin_offsets,
                     const glm::vec4* tint, uint32_t flags, bool shadow_pass);
-  void record_shape(VkCommandBuffer cmd, Shape shape, const glm::mat4& transform, const glm::vec4& color, uint32_t flags);
+  void record_shape(VkCommandBuffer cmd, Shape shape, const glm::mat4& transform, const glm::vec4& color,
+                    uint32_t variant, bool shadow_pass);
 };
 
 Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
@@ -181,8 +209,12 @@ Renderer::Impl::~Impl() {
   for (Buffer* b : {&uniforms, &joints, &lines, &shape_vertices, &shape_indices}) gpu->destroy(*b);
   for (GpuImage* i : {&white, &grey, &shadow}) gpu->destroy(*i);
   if (shadow_framebuffer) vkDestroyFramebuffer(device, shadow_framebuffer, nullptr);
-  for (VkPipeline p : {mesh_pipeline, shadow_pipeline, line_pipeline})
+  for (VkPipeline p : mesh_pipelines)
     if (p) vkDestroyPipeline(device, p, nullptr);
+  for (VkPipeline p : {shadow_pipelines[0], shadow_pipelines[1], line_pipeline})
+    if (p) vkDestroyPipeline(device, p, nullptr);
+  for (VkShaderModule m : {mesh_vert, mesh_frag, line_vert, line_frag})
+    if (m) vkDestroyShaderModule(device, m, nullptr);
   if (mesh_layout) vkDestroyPipelineLayout(device, mesh_layout, nullptr);
   for (VkDescriptorSetLayout l : {frame_layout, material_layout})
     if (l) vkDestroyDescriptorSetLayout(device, l, nullptr);
@@ -257,7 +289,7 @@ Status Renderer::Impl::create_passes() {
 
   // Shadow pass: depth only, left readable by the main pass's fragment shader.
   VkAttachmentDescription shadow_attachment{};
-  shadow_attachment.format = kDepthFormat;
+  shadow_attachment.format = kShadowFormat;
   shadow_attachment.samples = VK_SAMPLE_COUNT_1_BIT;
   shadow_attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
   shadow_attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
@@ -417,7 +449,7 @@ Status Renderer::Impl::create_resources() {
 
   // Shadow map (1x1 white-cleared when shadows are off, so the shader path stays the same).
   const uint32_t shadow_size = std::max<uint32_t>(options.shadow_size, 1);
-  auto shadow_image = gpu->create_image(shadow_size, shadow_size, kDepthFormat,
+  auto shadow_image = gpu->create_image(shadow_size, shadow_size, kShadowFormat,
                                         VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
                                         VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_DEPTH_BIT);
   if (!shadow_image) return shadow_image.error();
@@ -522,23 +554,10 @@ VkDescriptorSet Renderer::Impl::make_material_set(VkImageView view) {
   return set;
 }
 
-Status Renderer::Impl::create_pipelines() {
-  auto mesh_vert = load_shader("mesh.vert");
-  if (!mesh_vert) return mesh_vert.error();
-  auto mesh_frag = load_shader("mesh.frag");
-  auto line_vert = load_shader("line.vert");
-  auto line_frag = load_shader("line.frag");
-  auto cleanup = [&] {
-    for (auto* m : {&mesh_vert, &mesh_frag, &line_vert, &line_frag})
-      if (m->ok()) vkDestroyShaderModule(device, **m, nullptr);
-  };
-  for (auto* m : {&mesh_frag, &line_vert, &line_frag})
-    if (!m->ok()) {
-      Error error = m->error();
-      cleanup();
-      return error;
-    }
-
+// The shaders' variant is a specialization constant (bits kVariant*), so each pipeline
+// carries only the code it runs: CPU rasterisers such as lavapipe execute both sides of every
+// branch, and the ground checker or selection glow would cost every pixel otherwise.
+VkPipeline Renderer::Impl::build_pipeline(const PipelineSpec& spec) {
   VkVertexInputBindingDescription mesh_binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
   VkVertexInputAttributeDescription mesh_attributes[5] = {
       {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
@@ -550,42 +569,72 @@ Status Renderer::Impl::create_pipelines() {
   VkVertexInputAttributeDescription line_attributes[2] = {
       {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(LineVertex, position)},
       {1, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(LineVertex, color)}};
+  const bool lines = spec.kind == PipelineKind::Lines;
+  const bool shadow = spec.kind == PipelineKind::Shadow;
 
   VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  vertex_input.vertexBindingDescriptionCount = 1;
+  vertex_input.pVertexBindingDescriptions = lines ? &line_binding : &mesh_binding;
+  vertex_input.vertexAttributeDescriptionCount = lines ? 2 : 5;
+  vertex_input.pVertexAttributeDescriptions = lines ? line_attributes : mesh_attributes;
   VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  assembly.topology = lines ? VK_PRIMITIVE_TOPOLOGY_LINE_LIST : VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
   VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
   viewport.viewportCount = 1;
   viewport.scissorCount = 1;
   VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
   raster.polygonMode = VK_POLYGON_MODE_FILL;
-  raster.cullMode = VK_CULL_MODE_NONE;  // glTF double-sided materials; the shader flips back-face normals
+  // glTF: single-sided materials are back-face culled; double-sided ones are not, and the
+  // fragment shader flips their back-face normals.
+  raster.cullMode = spec.double_sided || lines ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
   raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
   raster.lineWidth = 1.0f;
+  if (shadow) {  // depth bias against acne
+    raster.depthBiasEnable = VK_TRUE;
+    raster.depthBiasConstantFactor = 1.5f;
+    raster.depthBiasSlopeFactor = 2.0f;
+  }
   VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-  multisample.rasterizationSamples = samples;
+  multisample.rasterizationSamples = shadow ? VK_SAMPLE_COUNT_1_BIT : samples;
   VkPipelineDepthStencilStateCreateInfo depth_state{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-  depth_state.depthTestEnable = VK_TRUE;
-  depth_state.depthWriteEnable = VK_TRUE;
+  depth_state.depthTestEnable = lines ? VK_FALSE : VK_TRUE;  // lines are drawn over the scene
+  depth_state.depthWriteEnable = lines ? VK_FALSE : VK_TRUE;
   depth_state.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
   VkPipelineColorBlendAttachmentState blend_attachment{};
   blend_attachment.colorWriteMask = 0xF;
+  if (lines) {
+    blend_attachment.blendEnable = VK_TRUE;
+    blend_attachment.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+    blend_attachment.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+    blend_attachment.colorBlendOp = VK_BLEND_OP_ADD;
+    blend_attachment.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+    blend_attachment.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+    blend_attachment.alphaBlendOp = VK_BLEND_OP_ADD;
+  }
   VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-  blend.attachmentCount = 1;
+  blend.attachmentCount = shadow ? 0 : 1;
   blend.pAttachments = &blend_attachment;
   VkDynamicState dynamic_states[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
   VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
   dynamic.dynamicStateCount = 2;
   dynamic.pDynamicStates = dynamic_states;
+
+  const uint32_t variant = spec.variant;
+  VkSpecializationMapEntry variant_entry{0, 0, sizeof(uint32_t)};
+  VkSpecializationInfo specialization{1, &variant_entry, sizeof(variant), &variant};
   VkPipelineShaderStageCreateInfo stages[2]{};
   for (auto& stage : stages) {
     stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
     stage.pName = "main";
   }
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+  stages[0].module = lines ? line_vert : mesh_vert;
   stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+  stages[1].module = lines ? line_frag : mesh_frag;
+  if (!lines) stages[0].pSpecializationInfo = stages[1].pSpecializationInfo = &specialization;
 
   VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-  info.stageCount = 2;
+  info.stageCount = shadow ? 1 : 2;  // the shadow pass writes depth only
   info.pStages = stages;
   info.pVertexInputState = &vertex_input;
   info.pInputAssemblyState = &assembly;
@@ -596,59 +645,41 @@ Status Renderer::Impl::create_pipelines() {
   info.pColorBlendState = &blend;
   info.pDynamicState = &dynamic;
   info.layout = mesh_layout;
-  info.renderPass = main_pass;
+  info.renderPass = shadow ? shadow_pass : main_pass;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  if (vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline) != VK_SUCCESS) return VK_NULL_HANDLE;
+  return pipeline;
+}
 
-  // Mesh pipeline.
-  vertex_input.vertexBindingDescriptionCount = 1;
-  vertex_input.pVertexBindingDescriptions = &mesh_binding;
-  vertex_input.vertexAttributeDescriptionCount = 5;
-  vertex_input.pVertexAttributeDescriptions = mesh_attributes;
-  assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-  stages[0].module = *mesh_vert;
-  stages[1].module = *mesh_frag;
-  VkResult result = vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &mesh_pipeline);
-
-  // Shadow pipeline: vertex stage only, depth bias against acne.
-  if (result == VK_SUCCESS) {
-    VkPipelineMultisampleStateCreateInfo single = multisample;
-    single.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineRasterizationStateCreateInfo biased = raster;
-    biased.depthBiasEnable = VK_TRUE;
-    biased.depthBiasConstantFactor = 1.5f;
-    biased.depthBiasSlopeFactor = 2.0f;
-    VkPipelineColorBlendStateCreateInfo no_color = blend;
-    no_color.attachmentCount = 0;
-    VkGraphicsPipelineCreateInfo shadow_info = info;
-    shadow_info.stageCount = 1;
-    shadow_info.pMultisampleState = &single;
-    shadow_info.pRasterizationState = &biased;
-    shadow_info.pColorBlendState = &no_color;
-    shadow_info.renderPass = shadow_pass;
-    result = vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &shadow_info, nullptr, &shadow_pipeline);
+Status Renderer::Impl::create_pipelines() {
+  const std::pair<const char*, VkShaderModule*> modules[] = {
+      {"mesh.vert", &mesh_vert}, {"mesh.frag", &mesh_frag}, {"line.vert", &line_vert}, {"line.frag", &line_frag}};
+  for (const auto& [name, module] : modules) {
+    auto loaded = load_shader(name);
+    if (!loaded) return loaded.error();
+    *module = *loaded;
   }
-
-  // Line pipeline: alpha-blended overlay without depth test.
-  if (result == VK_SUCCESS) {
-    vertex_input.pVertexBindingDescriptions = &line_binding;
-    vertex_input.vertexAttributeDescriptionCount = 2;
-    vertex_input.pVertexAttributeDescriptions = line_attributes;
-    assembly.topology = VK_PRIMITIVE_TOPOLOGY_LINE_LIST;
-    depth_state.depthTestEnable = VK_FALSE;
-    depth_state.depthWriteEnable = VK_FALSE;
-    blend_attachment.blendEnable = VK_TRUE;
-    blend_attachment.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
-    blend_attachment.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-    blend_attachment.colorBlendOp = VK_BLEND_OP_ADD;
-    blend_attachment.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
-    blend_attachment.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-    blend_attachment.alphaBlendOp = VK_BLEND_OP_ADD;
-    stages[0].module = *line_vert;
-    stages[1].module = *line_frag;
-    result = vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &line_pipeline);
-  }
-  cleanup();
-  if (result != VK_SUCCESS) return make_error("vulkan: cannot create pipelines: {}", vk_result_name(result));
+  // The common variants up front (a first frame without hitches); the rest on first use.
+  for (uint32_t key : {0u, kVariantVertexLit, kVariantSelected})
+    if (!mesh_pipeline(key)) return make_error("vulkan: cannot create the mesh pipeline (variant {})", key);
+  shadow_pipelines[0] = build_pipeline({PipelineKind::Shadow, 0, false});
+  shadow_pipelines[1] = build_pipeline({PipelineKind::Shadow, 0, true});
+  line_pipeline = build_pipeline({PipelineKind::Lines, 0, true});
+  if (!shadow_pipelines[0] || !shadow_pipelines[1] || !line_pipeline)
+    return make_error("vulkan: cannot create the shadow and line pipelines");
   return {};
+}
+
+VkPipeline Renderer::Impl::mesh_pipeline(uint32_t key) {
+  VkPipeline& pipeline = mesh_pipelines[key & kPipelineKeyMask];
+  if (!pipeline) pipeline = build_pipeline({PipelineKind::Mesh, key & kVariantMask, (key & kKeyDoubleSided) != 0});
+  return pipeline;
+}
+
+void Renderer::Impl::bind(VkCommandBuffer cmd, VkPipeline pipeline) {
+  if (pipeline == bound_pipeline || !pipeline) return;
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+  bound_pipeline = pipeline;
 }
 
 Status Renderer::Impl::init_ui() {
@@ -749,6 +780,9 @@ Result<ModelId> Renderer::add_model(const Model& model) {
     const int t = material.base_color_texture;
     VkImageView view = (t >= 0 && size_t(t) < views.size()) ? views[size_t(t)] : r.white.view;
     gpu_model->material_sets.push_back(view == r.white.view ? r.default_material : r.make_material_set(view));
+    gpu_model->material_keys.push_back((view == r.white.view ? 0u : kVariantTextured) |
+                                       (material.roughness < kGlossyRoughness ? kVariantGlossy : 0u) |
+                                       (material.double_sided ? kKeyDoubleSided : 0u));
   }
 
   // Keep everything but the bulk arrays.
@@ -846,13 +880,20 @@ void Renderer::Impl::record_model(VkCommandBuffer cmd, const GpuModel& model, co
     if (shadow_pass) constants.info.y |= int(kFlagShadow);
     for (const DrawRange& range : model.meshes[size_t(instance.mesh)]) {
       VkDescriptorSet set = default_material;
+      uint32_t key = 0;
       constants.color = glm::vec4(1.0f);
       if (range.material >= 0 && size_t(range.material) < m.materials.size()) {
         set = model.material_sets[size_t(range.material)];
+        key = model.material_keys[size_t(range.material)];
         constants.color = m.materials[size_t(range.material)].base_color_factor;
       }
       if (tint) constants.color *= *tint;
-      if (!shadow_pass) vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, mesh_layout, 1, 1, &set, 0, nullptr);
+      if (shadow_pass) {
+        bind(cmd, shadow_pipelines[(key & kKeyDoubleSided) ? 1 : 0]);
+      } else {
+        bind(cmd, mesh_pipeline(key | ((flags & kFlagSelected) ? kVariantSelected : 0u)));
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, mesh_layout, 1, 1, &set, 0, nullptr);
+      }
       vkCmdPushConstants(cmd, mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(constants), &constants);
       vkCmdDrawIndexed(cmd, range.index_count, 1, range.first_index, range.vertex_offset, 0);
     }
@@ -860,9 +901,10 @@ void Renderer::Impl::record_model(VkCommandBuffer cmd, const GpuModel& model, co
 }
 
 void Renderer::Impl::record_shape(VkCommandBuffer cmd, Shape shape, const glm::mat4& transform, const glm::vec4& color,
-                                  uint32_t flags) {
+                                  uint32_t variant, bool shadow_pass) {
+  bind(cmd, shadow_pass ? shadow_pipelines[0] : mesh_pipeline(variant));
   const DrawRange& range = shape_ranges[size_t(shape)];
-  DrawConstants constants{transform, color, glm::ivec4(0, int(flags), 0, 0)};
+  DrawConstants constants{transform, color, glm::ivec4(0, shadow_pass ? int(kFlagShadow) : 0, 0, 0)};
   vkCmdPushConstants(cmd, mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(constants), &constants);
   vkCmdDrawIndexed(cmd, range.index_count, 1, range.first_index, range.vertex_offset, 0);
 }
@@ -942,7 +984,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   u.key_color = glm::vec4(light.key_color * light.key_intensity / kPi, 0.0f);
   u.sky = glm::vec4(light.sky_color * light.ambient_intensity, 0.0f);
   u.ground = glm::vec4(light.ground_color * light.ambient_intensity, 0.0f);
-  u.background = glm::vec4(light.background, 1.0f);
+  u.background = glm::vec4(srgb_to_linear(light.background), 1.0f);  // the clear colour, linear
   u.params = glm::vec4(1.0f / float(std::max<uint32_t>(r.options.shadow_size, 1)), scene.ground_size * 0.5f, 0.0f, 0.0f);
   std::memcpy(r.uniforms.mapped, &u, sizeof(u));
 
@@ -963,6 +1005,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
 
   VkCommandBuffer cmd = r.commands;
   vkResetCommandBuffer(cmd, 0);
+  r.bound_pipeline = VK_NULL_HANDLE;
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   vkBeginCommandBuffer(cmd, &begin);
@@ -984,14 +1027,13 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
       VkRect2D scissor{{0, 0}, {r.shadow.width, r.shadow.height}};
       vkCmdSetViewport(cmd, 0, 1, &viewport);
       vkCmdSetScissor(cmd, 0, 1, &scissor);
-      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.shadow_pipeline);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &r.frame_set, 0, nullptr);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 1, 1, &r.default_material, 0, nullptr);
       for (const ModelDraw& d : draws) r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.skin_offsets, nullptr, d.flags, true);
       vkCmdBindVertexBuffers(cmd, 0, 1, &r.shape_vertices.buffer, &zero);
       vkCmdBindIndexBuffer(cmd, r.shape_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
       for (const auto& o : scene.objects)
-        if (o.visible && o.selectable && o.model < 0) r.record_shape(cmd, o.shape, o.transform, glm::vec4(1.0f), kFlagShadow);
+        if (o.visible && o.selectable && o.model < 0) r.record_shape(cmd, o.shape, o.transform, glm::vec4(1.0f), 0, true);
     }
     vkCmdEndRenderPass(cmd);
   }
@@ -1012,25 +1054,28 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   VkRect2D scissor{{0, 0}, {r.width, r.height}};
   vkCmdSetViewport(cmd, 0, 1, &viewport);
   vkCmdSetScissor(cmd, 0, 1, &scissor);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_pipeline);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &r.frame_set, 0, nullptr);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 1, 1, &r.default_material, 0, nullptr);
-  vkCmdBindVertexBuffers(cmd, 0, 1, &r.shape_vertices.buffer, &zero);
-  vkCmdBindIndexBuffer(cmd, r.shape_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-  if (scene.ground) {
-    const glm::mat4 ground = glm::scale(glm::mat4(1.0f), glm::vec3(scene.ground_size, 1.0f, scene.ground_size));
-    r.record_shape(cmd, Shape::Plane, ground, glm::vec4(srgb_to_linear(glm::vec3(0.72f, 0.7f, 0.66f)), 1.0f), kFlagGround);
-  }
-  for (size_t i = 0; i < scene.objects.size(); ++i) {
-    const ObjectDraw& o = scene.objects[i];
-    if (!o.visible || o.model >= 0) continue;
-    r.record_shape(cmd, o.shape, o.transform, o.color,
-                   int(i) == scene.selected ? kFlagSelected : 0);
-  }
+  // Roughly front to back, so early depth tests skip shading what is hidden: characters and
+  // models, then selectable objects, then scenery (walls, floor), then the ground.
   for (const ModelDraw& d : draws)
     r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.skin_offsets, d.use_tint ? &d.tint : nullptr, d.flags, false);
+  vkCmdBindVertexBuffers(cmd, 0, 1, &r.shape_vertices.buffer, &zero);
+  vkCmdBindIndexBuffer(cmd, r.shape_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+  for (bool scenery : {false, true})
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+      const ObjectDraw& o = scene.objects[i];
+      if (!o.visible || o.model >= 0 || o.selectable == scenery) continue;
+      r.record_shape(cmd, o.shape, o.transform, o.color, int(i) == scene.selected ? kVariantSelected : kVariantVertexLit,
+                     false);
+    }
+  if (scene.ground) {
+    const glm::mat4 ground = glm::scale(glm::mat4(1.0f), glm::vec3(scene.ground_size, 1.0f, scene.ground_size));
+    r.record_shape(cmd, Shape::Plane, ground, glm::vec4(srgb_to_linear(glm::vec3(0.72f, 0.7f, 0.66f)), 1.0f), kVariantGround,
+                   false);
+  }
   if (!line_vertices.empty()) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.line_pipeline);
+    r.bind(cmd, r.line_pipeline);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &r.frame_set, 0, nullptr);
     vkCmdBindVertexBuffers(cmd, 0, 1, &r.lines.buffer, &zero);
     vkCmdDraw(cmd, uint32_t(line_vertices.size()), 1, 0, 0);

@@ -174,6 +174,50 @@ TEST(Renderer, PoseFromTheCallerMovesTheSkinnedMesh) {
   expect_no_validation_messages(*renderer);
 }
 
+// A 1 m quad facing away from the test camera (its front is -Z), with one material.
+Model back_facing_quad(bool double_sided) {
+  Model model;
+  model.source_path = "quad.glb";
+  model.skeleton.joint_names = {"root"};
+  model.skeleton.parents = {-1};
+  model.skeleton.rest_local.resize(1);
+  Primitive quad;
+  quad.positions = {{-0.5f, 0.1f, 0.0f}, {0.5f, 0.1f, 0.0f}, {0.5f, 1.1f, 0.0f}, {-0.5f, 1.1f, 0.0f}};
+  quad.normals.assign(4, glm::vec3(0.0f, 0.0f, -1.0f));
+  quad.indices = {0, 2, 1, 0, 3, 2};  // counter-clockwise seen from -Z
+  quad.material = 0;
+  model.meshes.push_back({"quad", {quad}});
+  Material material{"paint", glm::vec4(0.9f, 0.2f, 0.1f, 1.0f)};
+  material.double_sided = double_sided;
+  model.materials.push_back(material);
+  MeshInstance instance;
+  instance.mesh = 0;
+  model.instances.push_back(instance);
+  return model;
+}
+
+// glTF: a single-sided material is culled from behind; a double-sided one is drawn.
+TEST(Renderer, BackFacesAreCulledUnlessTheMaterialIsDoubleSided) {
+  auto renderer = make_renderer();
+  ASSERT_TRUE(renderer);
+  Scene scene = test_scene();
+  scene.ground = false;
+  const RgbaImage empty = draw_and_read(*renderer, scene);
+  for (bool double_sided : {false, true}) {
+    auto id = renderer->add_model(back_facing_quad(double_sided));
+    ASSERT_TRUE(id) << id.error().message;
+    scene.characters = {{*id}};
+    const RgbaImage image = draw_and_read(*renderer, scene);
+    auto diff = compare_images(image, empty, 20);
+    ASSERT_TRUE(diff);
+    if (double_sided)
+      EXPECT_GT(diff->differing, 2000u) << "the double-sided quad should cover part of the view";
+    else
+      EXPECT_EQ(diff->differing, 0u) << "the single-sided quad is seen from behind and should be culled";
+  }
+  expect_no_validation_messages(*renderer);
+}
+
 TEST(BadInput, MeshWithoutNormalsUsesFlatNormals) {
   auto renderer = make_renderer();
   ASSERT_TRUE(renderer);

@@ -97,7 +97,7 @@ struct TubeSpec {
   std::vector<Key> keys;
   glm::vec3 reference{0, 1, 0};
   int segments = 16;
-  float spacing = 0.015f;   // ring spacing along the path
+  float spacing = 0.015f;  // ring spacing along the path
   float squareness = 2.0f;  // superellipse exponent of the cross-section (2: ellipse)
   bool cap_start = true;
   bool cap_end = true;
@@ -221,7 +221,7 @@ void add_tube(Builder& out, const TubeSpec& spec) {
     }
     return r;
   };
-  constexpr int kCapRings = 5;
+  constexpr int kCapRings = 3;
   auto cap = [&](size_t i, float direction, bool reverse) {
     glm::vec3 t, u, v;
     frame(i, t, u, v);
@@ -316,8 +316,8 @@ glm::vec3 jp(const std::string& name) { return rig_joints()[joint(name)].positio
 void add_torso(Builder& out) {
   TubeSpec t;
   t.reference = {1, 0, 0};  // u = +X (half-width), v = -Z (half-depth)
-  t.segments = 36;
-  t.spacing = 0.015f;
+  t.segments = 24;
+  t.spacing = 0.032f;
   t.squareness = 2.5f;
   t.cap_scale = 0.55f;  // a shallow crotch
   t.keys = {
@@ -345,8 +345,8 @@ void add_torso(Builder& out) {
   add_tube(out, t);
 
   TubeSpec neck;
-  neck.segments = 24;
-  neck.spacing = 0.012f;
+  neck.segments = 16;
+  neck.spacing = 0.025f;
   neck.reference = {1, 0, 0};
   neck.keys = {{{0, 1.420f, -0.012f}, 0.056f, 0.053f}, {{0, 1.500f, -0.010f}, 0.058f, 0.055f},
                {{0, 1.560f, -0.004f}, 0.055f, 0.052f}, {{0, 1.620f, 0.000f}, 0.052f, 0.050f}};
@@ -360,7 +360,7 @@ void add_head(Builder& out) {
   const glm::vec3 c{0.0f, 1.642f, 0.012f};
   const glm::vec3 r{0.077f, 0.108f, 0.092f};
   const Influence head = Influence::single(joint("Head"));
-  EllipsoidSpec skull{c, r, 22, 36, head, kSkin};
+  EllipsoidSpec skull{c, r, 14, 22, head, kSkin};
   skull.shape = [](float h, glm::vec3 radii) {  // narrower jaw and chin below the middle
     if (h >= 0.0f) return radii;
     const float d = -h;
@@ -368,15 +368,15 @@ void add_head(Builder& out) {
   };
   add_ellipsoid(out, skull);
 
-  EllipsoidSpec hair{c + glm::vec3(0, 0.004f, -0.004f), r * 1.05f, 14, 36, head, kHair};
+  EllipsoidSpec hair{c + glm::vec3(0, 0.004f, -0.004f), r * 1.05f, 9, 22, head, kHair};
   hair.theta_max = [](float phi) { return radians(88.0f - 26.0f * std::sin(phi)); };
   add_ellipsoid(out, hair);
 
-  add_ellipsoid(out, {{0.0f, 1.636f, 0.099f}, {0.011f, 0.019f, 0.014f}, 8, 12, head, kSkin});
+  add_ellipsoid(out, {{0.0f, 1.636f, 0.099f}, {0.011f, 0.019f, 0.014f}, 5, 8, head, kSkin});
   for (float side : {1.0f, -1.0f}) {
-    add_ellipsoid(out, {{0.076f * side, 1.655f, 0.004f}, {0.011f, 0.027f, 0.016f}, 8, 12, head, kSkin});
+    add_ellipsoid(out, {{0.076f * side, 1.655f, 0.004f}, {0.011f, 0.027f, 0.016f}, 5, 8, head, kSkin});
     const int eye = joint(side > 0 ? "LeftEye" : "RightEye");
-    add_ellipsoid(out, {rig_joints()[eye].position, glm::vec3(0.012f), 8, 12, Influence::single(eye), kEyes});
+    add_ellipsoid(out, {rig_joints()[eye].position, glm::vec3(0.012f), 5, 8, Influence::single(eye), kEyes});
   }
 }
 
@@ -385,8 +385,8 @@ void add_arm(Builder& out, const std::string& side, float sx) {
   auto p = [&](const char* name) { return jp(side + name); };
   TubeSpec arm;
   arm.reference = {0, 1, 0};  // u = +Y (vertical radius), v = +-Z
-  arm.segments = 24;
-  arm.spacing = 0.012f;
+  arm.segments = 14;
+  arm.spacing = 0.028f;
   const float y = 1.430f;
   const std::pair<float, glm::vec2> profile[] = {
       {0.085f, {0.050f, 0.050f}}, {0.140f, {0.056f, 0.055f}}, {0.190f, {0.053f, 0.050f}},
@@ -404,8 +404,8 @@ void add_arm(Builder& out, const std::string& side, float sx) {
 
   TubeSpec palm;
   palm.reference = {0, 1, 0};  // u = +Y (thickness), v = +-Z (width)
-  palm.segments = 20;
-  palm.spacing = 0.010f;
+  palm.segments = 12;
+  palm.spacing = 0.018f;
   palm.squareness = 2.6f;
   const std::pair<float, glm::vec2> palm_profile[] = {{0.700f, {0.020f, 0.030f}}, {0.725f, {0.019f, 0.036f}},
                                                       {0.770f, {0.017f, 0.043f}}, {0.812f, {0.014f, 0.042f}},
@@ -429,8 +429,8 @@ void add_arm(Builder& out, const std::string& side, float sx) {
     const bool thumb = std::string(f.names[0]).starts_with("Thumb");
     TubeSpec tube;
     tube.reference = {0, 1, 0};
-    tube.segments = 12;
-    tube.spacing = 0.008f;
+    tube.segments = 7;
+    tube.spacing = 0.016f;
     const glm::vec3 base = p(f.names[0]), next = p(f.names[1]);
     const glm::vec3 dir = glm::normalize(next - base);
     const glm::vec3 tip = p(f.names[3]);
@@ -459,8 +459,8 @@ void add_leg(Builder& out, const std::string& side, float sx) {
   auto p = [&](const char* name) { return jp(side + name); };
   TubeSpec leg;
   leg.reference = {0, 0, 1};  // t = -Y: u = +Z (depth), v = -X (width)
-  leg.segments = 24;
-  leg.spacing = 0.015f;
+  leg.segments = 14;
+  leg.spacing = 0.034f;
   struct LegKey { float y, z, rz, rx; };
   // The top starts inside the torso, narrow enough not to poke out at the hips.
   const LegKey keys[] = {{0.970f, 0.000f, 0.070f, 0.066f}, {0.920f, 0.000f, 0.082f, 0.080f},
@@ -478,8 +478,8 @@ void add_leg(Builder& out, const std::string& side, float sx) {
 
   TubeSpec foot;
   foot.reference = {0, 1, 0};  // t = +Z: u = +Y (height), v = -X (width)
-  foot.segments = 20;
-  foot.spacing = 0.012f;
+  foot.segments = 12;
+  foot.spacing = 0.024f;
   foot.squareness = 2.4f;
   struct FootKey { float z, y, ry, rx; };
   const FootKey keys_f[] = {{-0.055f, 0.045f, 0.040f, 0.035f}, {-0.020f, 0.050f, 0.048f, 0.040f},
