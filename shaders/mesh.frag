@@ -4,12 +4,9 @@
 // ground; a rim glow on the selected object. Output is gamma-encoded into a UNORM target.
 #include "common.glsl"
 
-layout(location = 0) in vec3 in_world;
-layout(location = 1) in vec3 in_normal;
-layout(location = 2) in vec2 in_uv;
-layout(location = 3) in vec3 in_shadow;
-layout(location = 4) in vec3 in_lit;
-layout(location = 5) in vec3 in_shade;
+layout(location = 0) in vec4 in_a;  // world position, u   | vertex-lit: colour in light
+layout(location = 1) in vec4 in_b;  // normal, v           | vertex-lit: colour in shadow
+layout(location = 2) in vec3 in_shadow;
 
 layout(set = 0, binding = 2) uniform sampler2DShadow shadow_map;
 layout(set = 1, binding = 0) uniform sampler2D base_texture;
@@ -35,10 +32,12 @@ float pow48(float x) {
 
 void main() {
   if (has(kVertexLit)) {
-    out_color = vec4(mix(in_shade, in_lit, shadow_factor()), draw.color.a);
+    out_color = vec4(mix(in_b.rgb, in_a.rgb, shadow_factor()), draw.color.a);
     return;
   }
-  vec3 n = normalize(in_normal);
+  vec3 in_world = in_a.xyz;
+  vec2 in_uv = vec2(in_a.w, in_b.w);
+  vec3 n = normalize(in_b.xyz);
   if (!gl_FrontFacing) n = -n;
   vec4 base = draw.color;
   if (has(kTextured)) base *= texture(base_texture, in_uv);

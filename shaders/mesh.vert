@@ -1,6 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Skinned and rigid meshes; also the depth-only shadow pass (flag 8).
+// Skinned and rigid meshes in the main pass (shadow.vert draws the shadow pass).
 #include "common.glsl"
 
 layout(location = 0) in vec3 in_position;
@@ -11,12 +11,10 @@ layout(location = 4) in vec4 in_weights;
 
 layout(std430, set = 0, binding = 1) readonly buffer Joints { mat4 joints[]; };
 
-layout(location = 0) out vec3 out_world;
-layout(location = 1) out vec3 out_normal;
-layout(location = 2) out vec2 out_uv;
-layout(location = 3) out vec3 out_shadow;  // shadow-map uv and biased depth
-layout(location = 4) out vec3 out_lit;     // vertex-lit: final colour in light
-layout(location = 5) out vec3 out_shade;   // vertex-lit: final colour in shadow
+// Three packed outputs: on CPU rasterisers every output costs per vertex and per triangle.
+layout(location = 0) out vec4 out_a;       // world position, u   | vertex-lit: colour in light
+layout(location = 1) out vec4 out_b;       // normal, v           | vertex-lit: colour in shadow
+layout(location = 2) out vec3 out_shadow;  // shadow-map uv and biased depth
 
 void main() {
   mat4 local = mat4(1.0);
@@ -27,14 +25,12 @@ void main() {
   }
   mat4 world = draw.model * local;
   vec4 position = world * vec4(in_position, 1.0);
-  out_world = position.xyz;
-  out_normal = mat3(world) * in_normal;
-  out_uv = in_uv;
-  gl_Position = ((draw.info.y & 8) != 0 ? frame.light_view_proj : frame.view_proj) * position;
+  vec3 normal = mat3(world) * in_normal;
+  gl_Position = frame.view_proj * position;
 
   // The light's projection is orthographic (w = 1) and affine, so interpolating it from the
   // vertices is exact and saves a matrix product per pixel.
-  vec3 n = normalize(out_normal);
+  vec3 n = normalize(normal);
   float ndl = max(dot(n, -frame.key_dir.xyz), 0.0);
   vec4 light = frame.light_view_proj * position;
   out_shadow = vec3(light.xy * 0.5 + 0.5, light.z - shadow_bias(ndl));
@@ -42,11 +38,12 @@ void main() {
   // Matte untextured surfaces have no view-dependent term: light them here, in light and in
   // shadow, and let the fragment shader pick by the shadow map. Exact on flat faces (boxes,
   // walls); Gouraud on curved ones.
-  out_lit = vec3(0.0);
-  out_shade = vec3(0.0);
   if (has(kVertexLit)) {
     vec3 ambient = draw.color.rgb * ambient_light(n);
-    out_lit = gamma_encode(tonemap(ambient + draw.color.rgb * frame.key_color.rgb * ndl));
-    out_shade = gamma_encode(tonemap(ambient));
+    out_a = vec4(gamma_encode(tonemap(ambient + draw.color.rgb * frame.key_color.rgb * ndl)), 0.0);
+    out_b = vec4(gamma_encode(tonemap(ambient)), 0.0);
+  } else {
+    out_a = vec4(position.xyz, in_uv.x);
+    out_b = vec4(normal, in_uv.y);
   }
 }

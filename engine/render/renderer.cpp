@@ -110,16 +110,15 @@ struct Renderer::Impl {
   // Pipelines and resources.
   VkDescriptorSetLayout frame_layout = VK_NULL_HANDLE, material_layout = VK_NULL_HANDLE;
   VkPipelineLayout mesh_layout = VK_NULL_HANDLE;
-  VkShaderModule mesh_vert = VK_NULL_HANDLE, mesh_frag = VK_NULL_HANDLE, line_vert = VK_NULL_HANDLE,
-                 line_frag = VK_NULL_HANDLE;
+  VkShaderModule mesh_vert = VK_NULL_HANDLE, mesh_frag = VK_NULL_HANDLE, shadow_vert = VK_NULL_HANDLE,
+                 line_vert = VK_NULL_HANDLE, line_frag = VK_NULL_HANDLE;
   std::array<VkPipeline, kPipelineKeyMask + 1> mesh_pipelines{};  // by key, built on first use
   std::array<VkPipeline, 2> shadow_pipelines{};                  // [double-sided]
   VkPipeline line_pipeline = VK_NULL_HANDLE;
   VkPipeline bound_pipeline = VK_NULL_HANDLE;  // while recording
   VkDescriptorPool pool = VK_NULL_HANDLE, ui_pool = VK_NULL_HANDLE;
-  VkDescriptorSet frame_set = VK_NULL_HANDLE, default_material = VK_NULL_HANDLE;
+  VkDescriptorSet default_material = VK_NULL_HANDLE;
   VkSampler texture_sampler = VK_NULL_HANDLE, shadow_sampler = VK_NULL_HANDLE;
-  Buffer uniforms, joints, lines;
   GpuImage white, grey;
 
   // Built-in shapes share one vertex/index buffer.
@@ -128,9 +127,19 @@ struct Renderer::Impl {
 
   std::vector<std::unique_ptr<GpuModel>> models;
 
-  VkCommandBuffer commands = VK_NULL_HANDLE;
-  VkFence fence = VK_NULL_HANDLE;
-  bool in_flight = false;
+  // Two frames in flight: the CPU records (and the driver bins) frame N+1 while frame N
+  // renders. Each slot owns what the CPU writes per frame; targets are shared, ordered by the
+  // render passes' dependencies.
+  struct FrameSlot {
+    VkCommandBuffer commands = VK_NULL_HANDLE;
+    VkFence fence = VK_NULL_HANDLE;
+    bool in_flight = false;
+    Buffer uniforms, joints, lines;
+    VkDescriptorSet frame_set = VK_NULL_HANDLE;
+  };
+  static constexpr size_t kFramesInFlight = 2;
+  std::array<FrameSlot, kFramesInFlight> slots;
+  size_t next_slot = 0;
   bool ui_ready = false;
 
   ~Impl();
@@ -146,9 +155,10 @@ struct Renderer::Impl {
   Status create_resources();
   Status init_ui();
   Status ensure_capacity(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage);
-  void write_frame_set();
+  void write_frame_set(FrameSlot& slot);
   VkDescriptorSet make_material_set(VkImageView view);
-  Status wait_frame();
+  Status wait_slot(FrameSlot& slot);
+  Status wait_all();
   glm::mat4 light_matrix(const Scene& scene) const;
   void record_model(VkCommandBuffer cmd, const GpuModel& model, const glm::mat4& transform,
                     const std::vector<glm::mat4>& joint_model, const std::vector<int>& skin_offsets,
@@ -206,14 +216,18 @@ Renderer::Impl::~Impl() {
     for (auto& texture : model->textures) gpu->destroy(texture);
   }
   destroy_targets();
-  for (Buffer* b : {&uniforms, &joints, &lines, &shape_vertices, &shape_indices}) gpu->destroy(*b);
+  for (FrameSlot& slot : slots) {
+    for (Buffer* b : {&slot.uniforms, &slot.joints, &slot.lines}) gpu->destroy(*b);
+    if (slot.fence) vkDestroyFence(device, slot.fence, nullptr);
+  }
+  for (Buffer* b : {&shape_vertices, &shape_indices}) gpu->destroy(*b);
   for (GpuImage* i : {&white, &grey, &shadow}) gpu->destroy(*i);
   if (shadow_framebuffer) vkDestroyFramebuffer(device, shadow_framebuffer, nullptr);
   for (VkPipeline p : mesh_pipelines)
     if (p) vkDestroyPipeline(device, p, nullptr);
   for (VkPipeline p : {shadow_pipelines[0], shadow_pipelines[1], line_pipeline})
     if (p) vkDestroyPipeline(device, p, nullptr);
-  for (VkShaderModule m : {mesh_vert, mesh_frag, line_vert, line_frag})
+  for (VkShaderModule m : {mesh_vert, mesh_frag, shadow_vert, line_vert, line_frag})
     if (m) vkDestroyShaderModule(device, m, nullptr);
   if (mesh_layout) vkDestroyPipelineLayout(device, mesh_layout, nullptr);
   for (VkDescriptorSetLayout l : {frame_layout, material_layout})
@@ -224,7 +238,6 @@ Renderer::Impl::~Impl() {
     if (s) vkDestroySampler(device, s, nullptr);
   for (VkRenderPass p : {main_pass, shadow_pass})
     if (p) vkDestroyRenderPass(device, p, nullptr);
-  if (fence) vkDestroyFence(device, fence, nullptr);
 }
 
 Status Renderer::Impl::create_passes() {
@@ -370,7 +383,7 @@ void Renderer::Impl::destroy_targets() {
 Status Renderer::resize(uint32_t width, uint32_t height) {
   if (width == 0 || height == 0) return make_error("renderer: cannot resize to {}x{}", width, height);
   if (width == impl_->width && height == impl_->height) return {};
-  if (Status s = impl_->wait_frame(); !s) return s;
+  if (Status s = impl_->wait_all(); !s) return s;
   vkDeviceWaitIdle(impl_->device);
   impl_->destroy_targets();
   return impl_->create_targets(width, height);
@@ -463,19 +476,20 @@ Status Renderer::Impl::create_resources() {
   if (vkCreateFramebuffer(device, &fb, nullptr, &shadow_framebuffer) != VK_SUCCESS)
     return make_error("vulkan: cannot create the shadow framebuffer");
 
-  auto uniform_buffer = gpu->create_buffer(sizeof(FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
-  if (!uniform_buffer) return uniform_buffer.error();
-  uniforms = *uniform_buffer;
-  if (Status s = ensure_capacity(joints, 256 * sizeof(glm::mat4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT); !s) return s;
-  if (Status s = ensure_capacity(lines, 4096 * sizeof(LineVertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT); !s) return s;
-
-  VkDescriptorSetAllocateInfo allocate{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  allocate.descriptorPool = pool;
-  allocate.descriptorSetCount = 1;
-  allocate.pSetLayouts = &frame_layout;
-  if (vkAllocateDescriptorSets(device, &allocate, &frame_set) != VK_SUCCESS)
-    return make_error("vulkan: cannot allocate descriptor sets");
-  write_frame_set();
+  for (FrameSlot& slot : slots) {
+    auto uniform_buffer = gpu->create_buffer(sizeof(FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+    if (!uniform_buffer) return uniform_buffer.error();
+    slot.uniforms = *uniform_buffer;
+    if (Status s = ensure_capacity(slot.joints, 256 * sizeof(glm::mat4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT); !s) return s;
+    if (Status s = ensure_capacity(slot.lines, 4096 * sizeof(LineVertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT); !s) return s;
+    VkDescriptorSetAllocateInfo allocate{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    allocate.descriptorPool = pool;
+    allocate.descriptorSetCount = 1;
+    allocate.pSetLayouts = &frame_layout;
+    if (vkAllocateDescriptorSets(device, &allocate, &slot.frame_set) != VK_SUCCESS)
+      return make_error("vulkan: cannot allocate descriptor sets");
+    write_frame_set(slot);
+  }
   default_material = make_material_set(white.view);
 
   // Shapes.
@@ -494,36 +508,38 @@ Status Renderer::Impl::create_resources() {
   if (!ib) return ib.error();
   shape_indices = *ib;
 
-  VkCommandBufferAllocateInfo command_info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  command_info.commandPool = gpu->command_pool();
-  command_info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  command_info.commandBufferCount = 1;
-  if (vkAllocateCommandBuffers(device, &command_info, &commands) != VK_SUCCESS)
-    return make_error("vulkan: cannot allocate the frame command buffer");
-  VkFenceCreateInfo fence_info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  if (vkCreateFence(device, &fence_info, nullptr, &fence) != VK_SUCCESS) return make_error("vulkan: cannot create a fence");
+  for (FrameSlot& slot : slots) {
+    VkCommandBufferAllocateInfo command_info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    command_info.commandPool = gpu->command_pool();
+    command_info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    command_info.commandBufferCount = 1;
+    if (vkAllocateCommandBuffers(device, &command_info, &slot.commands) != VK_SUCCESS)
+      return make_error("vulkan: cannot allocate the frame command buffer");
+    VkFenceCreateInfo fence_info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    if (vkCreateFence(device, &fence_info, nullptr, &slot.fence) != VK_SUCCESS)
+      return make_error("vulkan: cannot create a fence");
+  }
   return {};
 }
 
 Status Renderer::Impl::ensure_capacity(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage) {
   if (buffer.buffer && buffer.size >= bytes) return {};
   VkDeviceSize size = std::max<VkDeviceSize>(bytes, buffer.size * 2);
-  gpu->destroy(buffer);  // callers make sure the GPU no longer reads it (after wait_frame)
+  gpu->destroy(buffer);  // callers make sure the GPU no longer reads it (its slot was waited for)
   auto created = gpu->create_buffer(size, usage, true);
   if (!created) return created.error();
   buffer = *created;
-  if (frame_set && (usage & VK_BUFFER_USAGE_STORAGE_BUFFER_BIT)) write_frame_set();
   return {};
 }
 
-void Renderer::Impl::write_frame_set() {
-  VkDescriptorBufferInfo uniform_info{uniforms.buffer, 0, sizeof(FrameUniforms)};
-  VkDescriptorBufferInfo joint_info{joints.buffer, 0, VK_WHOLE_SIZE};
+void Renderer::Impl::write_frame_set(FrameSlot& slot) {
+  VkDescriptorBufferInfo uniform_info{slot.uniforms.buffer, 0, sizeof(FrameUniforms)};
+  VkDescriptorBufferInfo joint_info{slot.joints.buffer, 0, VK_WHOLE_SIZE};
   VkDescriptorImageInfo shadow_info{shadow_sampler, shadow.view, VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL};
   VkWriteDescriptorSet writes[3]{};
   for (int i = 0; i < 3; ++i) {
     writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-    writes[i].dstSet = frame_set;
+    writes[i].dstSet = slot.frame_set;
     writes[i].dstBinding = uint32_t(i);
     writes[i].descriptorCount = 1;
   }
@@ -575,8 +591,10 @@ VkPipeline Renderer::Impl::build_pipeline(const PipelineSpec& spec) {
   VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   vertex_input.vertexBindingDescriptionCount = 1;
   vertex_input.pVertexBindingDescriptions = lines ? &line_binding : &mesh_binding;
-  vertex_input.vertexAttributeDescriptionCount = lines ? 2 : 5;
-  vertex_input.pVertexAttributeDescriptions = lines ? line_attributes : mesh_attributes;
+  // shadow.vert reads position, joints and weights only.
+  const VkVertexInputAttributeDescription shadow_attributes[3] = {mesh_attributes[0], mesh_attributes[3], mesh_attributes[4]};
+  vertex_input.vertexAttributeDescriptionCount = lines ? 2 : shadow ? 3 : 5;
+  vertex_input.pVertexAttributeDescriptions = lines ? line_attributes : shadow ? shadow_attributes : mesh_attributes;
   VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
   assembly.topology = lines ? VK_PRIMITIVE_TOPOLOGY_LINE_LIST : VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
   VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
@@ -628,7 +646,7 @@ VkPipeline Renderer::Impl::build_pipeline(const PipelineSpec& spec) {
     stage.pName = "main";
   }
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-  stages[0].module = lines ? line_vert : mesh_vert;
+  stages[0].module = lines ? line_vert : shadow ? shadow_vert : mesh_vert;
   stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
   stages[1].module = lines ? line_frag : mesh_frag;
   if (!lines) stages[0].pSpecializationInfo = stages[1].pSpecializationInfo = &specialization;
@@ -653,7 +671,8 @@ VkPipeline Renderer::Impl::build_pipeline(const PipelineSpec& spec) {
 
 Status Renderer::Impl::create_pipelines() {
   const std::pair<const char*, VkShaderModule*> modules[] = {
-      {"mesh.vert", &mesh_vert}, {"mesh.frag", &mesh_frag}, {"line.vert", &line_vert}, {"line.frag", &line_frag}};
+      {"mesh.vert", &mesh_vert}, {"mesh.frag", &mesh_frag}, {"shadow.vert", &shadow_vert},
+      {"line.vert", &line_vert}, {"line.frag", &line_frag}};
   for (const auto& [name, module] : modules) {
     auto loaded = load_shader(name);
     if (!loaded) return loaded.error();
@@ -816,16 +835,22 @@ Result<ModelId> Renderer::add_model(const Model& model) {
   return ModelId(r.models.size() - 1);
 }
 
-Status Renderer::Impl::wait_frame() {
-  if (!in_flight) return {};
-  in_flight = false;
-  const VkResult result = vkWaitForFences(device, 1, &fence, VK_TRUE, 10'000'000'000ull);
+Status Renderer::Impl::wait_slot(FrameSlot& slot) {
+  if (!slot.in_flight) return {};
+  slot.in_flight = false;
+  const VkResult result = vkWaitForFences(device, 1, &slot.fence, VK_TRUE, 10'000'000'000ull);
   if (result != VK_SUCCESS) return make_error("vulkan: frame on '{}' did not finish: {}", gpu->device_name(), vk_result_name(result));
-  vkResetFences(device, 1, &fence);
+  vkResetFences(device, 1, &slot.fence);
   return {};
 }
 
-Status Renderer::wait() { return impl_->wait_frame(); }
+Status Renderer::Impl::wait_all() {
+  for (size_t i = 0; i < kFramesInFlight; ++i)  // oldest first
+    if (Status s = wait_slot(slots[(next_slot + i) % kFramesInFlight]); !s) return s;
+  return {};
+}
+
+Status Renderer::wait() { return impl_->wait_all(); }
 
 // Orthographic light frustum around what is drawn, so the shadow map covers the scene tightly.
 glm::mat4 Renderer::Impl::light_matrix(const Scene& scene) const {
@@ -911,7 +936,8 @@ void Renderer::Impl::record_shape(VkCommandBuffer cmd, Shape shape, const glm::m
 
 Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks* hooks) {
   Impl& r = *impl_;
-  if (Status s = r.wait_frame(); !s) return s;
+  Impl::FrameSlot& slot = r.slots[r.next_slot];
+  if (Status s = r.wait_slot(slot); !s) return s;
 
   // Joint matrices of every skin of every drawn model: joint_model * inverse_bind.
   struct ModelDraw {
@@ -949,10 +975,12 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
     const glm::vec4 tint = o.color;
     add_draw(o.model, o.transform, nullptr, &tint, int(i) == scene.selected ? kFlagSelected : 0);
   }
-  if (Status s = r.ensure_capacity(r.joints, std::max<size_t>(skin_matrices.size(), 1) * sizeof(glm::mat4),
+  const VkBuffer old_joints = slot.joints.buffer;
+  if (Status s = r.ensure_capacity(slot.joints, std::max<size_t>(skin_matrices.size(), 1) * sizeof(glm::mat4),
                                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT); !s)
     return s;
-  if (!skin_matrices.empty()) std::memcpy(r.joints.mapped, skin_matrices.data(), skin_matrices.size() * sizeof(glm::mat4));
+  if (slot.joints.buffer != old_joints) r.write_frame_set(slot);
+  if (!skin_matrices.empty()) std::memcpy(slot.joints.mapped, skin_matrices.data(), skin_matrices.size() * sizeof(glm::mat4));
 
   // Debug lines of the enabled layers, plus the selected object's bounds.
   std::vector<LineVertex> line_vertices;
@@ -968,10 +996,10 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
     const auto& v = box.lines[size_t(DebugLayer::Bounds)];
     line_vertices.insert(line_vertices.end(), v.begin(), v.end());
   }
-  if (Status s = r.ensure_capacity(r.lines, std::max<size_t>(line_vertices.size(), 1) * sizeof(LineVertex),
+  if (Status s = r.ensure_capacity(slot.lines, std::max<size_t>(line_vertices.size(), 1) * sizeof(LineVertex),
                                    VK_BUFFER_USAGE_VERTEX_BUFFER_BIT); !s)
     return s;
-  if (!line_vertices.empty()) std::memcpy(r.lines.mapped, line_vertices.data(), line_vertices.size() * sizeof(LineVertex));
+  if (!line_vertices.empty()) std::memcpy(slot.lines.mapped, line_vertices.data(), line_vertices.size() * sizeof(LineVertex));
 
   // Frame uniforms.
   const Lighting& light = scene.lighting;
@@ -986,7 +1014,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   u.ground = glm::vec4(light.ground_color * light.ambient_intensity, 0.0f);
   u.background = glm::vec4(srgb_to_linear(light.background), 1.0f);  // the clear colour, linear
   u.params = glm::vec4(1.0f / float(std::max<uint32_t>(r.options.shadow_size, 1)), scene.ground_size * 0.5f, 0.0f, 0.0f);
-  std::memcpy(r.uniforms.mapped, &u, sizeof(u));
+  std::memcpy(slot.uniforms.mapped, &u, sizeof(u));
 
   // ImGui draw data is built before recording (it only touches CPU state).
   ImDrawData* ui_data = nullptr;
@@ -1003,7 +1031,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
     ui_data = ImGui::GetDrawData();
   }
 
-  VkCommandBuffer cmd = r.commands;
+  VkCommandBuffer cmd = slot.commands;
   vkResetCommandBuffer(cmd, 0);
   r.bound_pipeline = VK_NULL_HANDLE;
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -1027,7 +1055,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
       VkRect2D scissor{{0, 0}, {r.shadow.width, r.shadow.height}};
       vkCmdSetViewport(cmd, 0, 1, &viewport);
       vkCmdSetScissor(cmd, 0, 1, &scissor);
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &r.frame_set, 0, nullptr);
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &slot.frame_set, 0, nullptr);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 1, 1, &r.default_material, 0, nullptr);
       for (const ModelDraw& d : draws) r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.skin_offsets, nullptr, d.flags, true);
       vkCmdBindVertexBuffers(cmd, 0, 1, &r.shape_vertices.buffer, &zero);
@@ -1054,7 +1082,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   VkRect2D scissor{{0, 0}, {r.width, r.height}};
   vkCmdSetViewport(cmd, 0, 1, &viewport);
   vkCmdSetScissor(cmd, 0, 1, &scissor);
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &r.frame_set, 0, nullptr);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &slot.frame_set, 0, nullptr);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 1, 1, &r.default_material, 0, nullptr);
   // Roughly front to back, so early depth tests skip shading what is hidden: characters and
   // models, then selectable objects, then scenery (walls, floor), then the ground.
@@ -1076,8 +1104,8 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   }
   if (!line_vertices.empty()) {
     r.bind(cmd, r.line_pipeline);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &r.frame_set, 0, nullptr);
-    vkCmdBindVertexBuffers(cmd, 0, 1, &r.lines.buffer, &zero);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &slot.frame_set, 0, nullptr);
+    vkCmdBindVertexBuffers(cmd, 0, 1, &slot.lines.buffer, &zero);
     vkCmdDraw(cmd, uint32_t(line_vertices.size()), 1, 0, 0);
   }
   if (ui_data) ImGui_ImplVulkan_RenderDrawData(ui_data, cmd);
@@ -1097,15 +1125,16 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
     submit.signalSemaphoreCount = 1;
     submit.pSignalSemaphores = &hooks->signal;
   }
-  if (VkResult result = vkQueueSubmit(r.gpu->queue(), 1, &submit, r.fence); result != VK_SUCCESS)
+  if (VkResult result = vkQueueSubmit(r.gpu->queue(), 1, &submit, slot.fence); result != VK_SUCCESS)
     return make_error("vulkan: submit on '{}' failed: {}", r.gpu->device_name(), vk_result_name(result));
-  r.in_flight = true;
+  slot.in_flight = true;
+  r.next_slot = (r.next_slot + 1) % Impl::kFramesInFlight;
   return {};
 }
 
 Result<RgbaImage> Renderer::read_back() {
   Impl& r = *impl_;
-  if (Status s = r.wait_frame(); !s) return s.error();
+  if (Status s = r.wait_all(); !s) return s.error();
   const VkDeviceSize size = VkDeviceSize(r.width) * r.height * 4;
   auto staging = r.gpu->create_buffer(size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
   if (!staging) return staging.error();

@@ -46,24 +46,32 @@ struct BenchRenderJob {
     auto stage = render::load_stage(**renderer, stage_options);
     if (!stage) return fail(stage.error().message);
 
-    // Warm-up frames (pipeline and driver caches), then timed ones.
+    // Warm-up frames (pipeline and driver caches), then timed ones. The renderer keeps two
+    // frames in flight, as an application does: a frame's time is the interval between
+    // consecutive frames (draw() returns once the frame two back has finished), and fps counts
+    // from the first timed frame to the completion of the last.
     std::vector<double> ms;
     ms.reserve(size_t(frames));
     const int warmup = std::min(10, frames);
     using clock = std::chrono::steady_clock;
-    const auto start_all = clock::now();
+    auto begin = clock::now(), previous = begin;
     for (int i = -warmup; i < frames; ++i) {
-      const auto start = clock::now();
+      if (i == 0) {
+        if (Status s = (*renderer)->wait(); !s) return fail(s.message());
+        begin = previous = clock::now();
+      }
       stage->update(**renderer, std::max(i, 0) / 60.0);
       if (Status s = (*renderer)->draw(stage->scene); !s) return fail(s.message());
-      if (Status s = (*renderer)->wait(); !s) return fail(s.message());
-      if (i >= 0) ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count());
+      if (i >= 0) {
+        const auto now = clock::now();
+        ms.push_back(std::chrono::duration<double, std::milli>(now - previous).count());
+        previous = now;
+      }
     }
-    (void)start_all;
+    if (Status s = (*renderer)->wait(); !s) return fail(s.message());
+    const double total = std::chrono::duration<double, std::milli>(clock::now() - begin).count();
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
-    double total = 0.0;
-    for (double v : ms) total += v;
     const double median = sorted[sorted.size() / 2];
     const double p99 = sorted[std::min(sorted.size() - 1, size_t(double(sorted.size()) * 0.99))];
     const double fps = 1000.0 * double(ms.size()) / total;
