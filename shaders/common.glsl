@@ -25,7 +25,7 @@ layout(set = 0, binding = 0) uniform Frame {
 layout(push_constant) uniform Draw {
   mat4 model;
   vec4 color;
-  ivec4 info;  // x: first joint matrix, y: flags (1 skinned, 8 shadow pass)
+  ivec4 info;  // reserved
 } draw;
 
 bool has(int bit) { return (kVariant & bit) != 0; }

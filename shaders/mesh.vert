@@ -3,13 +3,10 @@
 // Skinned and rigid meshes in the main pass (shadow.vert draws the shadow pass).
 #include "common.glsl"
 
+// Stream 0: position and normal (skinned meshes arrive skinned by skin.comp); stream 1: uv.
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
-layout(location = 3) in uvec4 in_joints;
-layout(location = 4) in vec4 in_weights;
-
-layout(std430, set = 0, binding = 1) readonly buffer Joints { mat4 joints[]; };
 
 // Three packed outputs: on CPU rasterisers every output costs per vertex and per triangle.
 layout(location = 0) out vec4 out_a;       // world position, u   | vertex-lit: colour in light
@@ -17,15 +14,8 @@ layout(location = 1) out vec4 out_b;       // normal, v           | vertex-lit: 
 layout(location = 2) out vec3 out_shadow;  // shadow-map uv and biased depth
 
 void main() {
-  mat4 local = mat4(1.0);
-  if ((draw.info.y & 1) != 0) {
-    int base = draw.info.x;
-    local = in_weights.x * joints[base + int(in_joints.x)] + in_weights.y * joints[base + int(in_joints.y)] +
-            in_weights.z * joints[base + int(in_joints.z)] + in_weights.w * joints[base + int(in_joints.w)];
-  }
-  mat4 world = draw.model * local;
-  vec4 position = world * vec4(in_position, 1.0);
-  vec3 normal = mat3(world) * in_normal;
+  vec4 position = draw.model * vec4(in_position, 1.0);
+  vec3 normal = mat3(draw.model) * in_normal;
   gl_Position = frame.view_proj * position;
 
   // The light's projection is orthographic (w = 1) and affine, so interpolating it from the

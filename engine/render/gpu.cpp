@@ -46,8 +46,19 @@ std::optional<uint32_t> graphics_family(VkPhysicalDevice device) {
   std::vector<VkQueueFamilyProperties> families(count);
   vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
   for (uint32_t i = 0; i < count; ++i)
-    if (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) return i;
+    // Graphics and compute on one queue (skinning runs as a compute pass before the draws).
+    if ((families[i].queueFlags & (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) == (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) return i;
   return std::nullopt;
+}
+
+bool has_device_extension(VkPhysicalDevice device, const char* name) {
+  uint32_t count = 0;
+  vkEnumerateDeviceExtensionProperties(device, nullptr, &count, nullptr);
+  std::vector<VkExtensionProperties> extensions(count);
+  vkEnumerateDeviceExtensionProperties(device, nullptr, &count, extensions.data());
+  for (const auto& e : extensions)
+    if (std::string_view(e.extensionName) == name) return true;
+  return false;
 }
 
 std::string driver_hint() {
@@ -195,6 +206,9 @@ Status Gpu::init(const GpuOptions& options) {
   queue_info.pQueuePriorities = &priority;
   std::vector<const char*> device_extensions;
   if (!options.surface_extensions.empty()) device_extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  // Skinning pushes its buffers per dispatch (skinning.cpp).
+  if (has_device_extension(physical_, VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME))
+    device_extensions.push_back(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
   VkPhysicalDeviceFeatures available_features{};
   vkGetPhysicalDeviceFeatures(physical_, &available_features);
   VkPhysicalDeviceFeatures features{};

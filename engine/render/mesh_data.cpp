@@ -213,4 +213,15 @@ MeshData make_shape(Shape shape) {
   return {};
 }
 
+VertexStreams split_streams(std::span<const Vertex> vertices) {
+  VertexStreams streams;
+  streams.positions.reserve(vertices.size());
+  streams.attributes.reserve(vertices.size());
+  for (const Vertex& v : vertices) {
+    streams.positions.push_back({glm::vec4(v.position, 1.0f), glm::vec4(v.normal, 0.0f)});
+    streams.attributes.push_back({v.uv, v.joints, v.weights});
+  }
+  return streams;
+}
+
 }  // namespace dx::render

@@ -12,7 +12,7 @@
 
 namespace dx::render {
 
-// One vertex as the shaders read it (binding 0, 56 bytes).
+// One vertex as imported (interleaved; split into the two GPU streams below on upload).
 struct Vertex {
   glm::vec3 position{0.0f};
   glm::vec3 normal{0.0f, 1.0f, 0.0f};
@@ -20,6 +20,27 @@ struct Vertex {
   glm::u16vec4 joints{0};
   glm::vec4 weights{0.0f};
 };
+
+// GPU vertex stream 0 (32 bytes, std430-compatible): what skinning changes. Rigid meshes keep
+// theirs; skinned ones are drawn from the output of shaders/skin.comp, which has this layout.
+struct PositionNormal {
+  glm::vec4 position{0.0f, 0.0f, 0.0f, 1.0f};
+  glm::vec4 normal{0.0f, 1.0f, 0.0f, 0.0f};
+};
+
+// GPU vertex stream 1 (32 bytes): what skinning does not change, and its inputs.
+struct VertexAttributes {
+  glm::vec2 uv{0.0f};
+  glm::u16vec4 joints{0};
+  glm::vec4 weights{0.0f};
+};
+static_assert(sizeof(PositionNormal) == 32 && sizeof(VertexAttributes) == 32);
+
+struct VertexStreams {
+  std::vector<PositionNormal> positions;
+  std::vector<VertexAttributes> attributes;
+};
+VertexStreams split_streams(std::span<const Vertex> vertices);
 
 // A range of MeshData::indices drawn with one material.
 struct DrawRange {

@@ -12,6 +12,7 @@
 #include <imgui_impl_vulkan.h>
 
 #include "deixis/anim/fk.hpp"
+#include "deixis/render/skinning.hpp"
 
 namespace dx::render {
 namespace {
@@ -20,8 +21,8 @@ constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 // 16 bits are plenty over the light frustum's depth and halve the shadow pass's memory traffic.
 constexpr VkFormat kShadowFormat = VK_FORMAT_D16_UNORM;
-// Push-constant flags read by the vertex shader.
-constexpr uint32_t kFlagSkinned = 1, kFlagSelected = 4, kFlagShadow = 8;
+// Per-draw flags (CPU side).
+constexpr uint32_t kFlagSelected = 4;
 // Fragment and vertex variants: specialization constant 0 of mesh.vert/mesh.frag (common.glsl).
 constexpr uint32_t kVariantTextured = 1, kVariantGround = 2, kVariantSelected = 4, kVariantGlossy = 8,
                    kVariantVertexLit = 16, kVariantMask = 31;
@@ -29,6 +30,8 @@ constexpr uint32_t kVariantTextured = 1, kVariantGround = 2, kVariantSelected = 
 constexpr uint32_t kKeyDoubleSided = 32, kPipelineKeyMask = 63;
 // Materials rougher than this get no specular highlight (it would be broad and faint).
 constexpr float kGlossyRoughness = 0.8f;
+constexpr VkBufferUsageFlags kStreamUsage = VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+constexpr VkBufferUsageFlags kSkinnedUsage = kStreamUsage;
 
 enum class PipelineKind { Mesh, Shadow, Lines };
 struct PipelineSpec {
@@ -57,9 +60,13 @@ struct DrawConstants {
 
 struct GpuModel {
   ModelInfo info;
-  Buffer vertices;
+  Buffer positions, attributes;  // vertex streams 0 and 1 (mesh_data.hpp), also read by skin.comp
   Buffer indices;
   std::vector<std::vector<DrawRange>> meshes;  // per Model::meshes entry
+  struct VertexRange {
+    uint32_t first = 0, count = 0;
+  };
+  std::vector<VertexRange> mesh_vertices;      // per Model::meshes entry: what skinning covers
   std::vector<GpuImage> textures;
   std::vector<VkDescriptorSet> material_sets;  // per material
   std::vector<uint32_t> material_keys;         // per material: kVariantTextured | kVariantGlossy | kKeyDoubleSided
@@ -111,7 +118,8 @@ struct Renderer::Impl {
   VkDescriptorSetLayout frame_layout = VK_NULL_HANDLE, material_layout = VK_NULL_HANDLE;
   VkPipelineLayout mesh_layout = VK_NULL_HANDLE;
   VkShaderModule mesh_vert = VK_NULL_HANDLE, mesh_frag = VK_NULL_HANDLE, shadow_vert = VK_NULL_HANDLE,
-                 line_vert = VK_NULL_HANDLE, line_frag = VK_NULL_HANDLE;
+                 line_vert = VK_NULL_HANDLE, line_frag = VK_NULL_HANDLE, skin_comp = VK_NULL_HANDLE;
+  SkinningPass skinning;
   std::array<VkPipeline, kPipelineKeyMask + 1> mesh_pipelines{};  // by key, built on first use
   std::array<VkPipeline, 2> shadow_pipelines{};                  // [double-sided]
   VkPipeline line_pipeline = VK_NULL_HANDLE;
@@ -122,7 +130,7 @@ struct Renderer::Impl {
   GpuImage white, grey;
 
   // Built-in shapes share one vertex/index buffer.
-  Buffer shape_vertices, shape_indices;
+  Buffer shape_positions, shape_attributes, shape_indices;
   std::vector<DrawRange> shape_ranges;  // by Shape
 
   std::vector<std::unique_ptr<GpuModel>> models;
@@ -135,6 +143,7 @@ struct Renderer::Impl {
     VkFence fence = VK_NULL_HANDLE;
     bool in_flight = false;
     Buffer uniforms, joints, lines;
+    Buffer skinned;  // skin.comp output (PositionNormal), drawn as vertex stream 0
     VkDescriptorSet frame_set = VK_NULL_HANDLE;
   };
   static constexpr size_t kFramesInFlight = 2;
@@ -151,9 +160,15 @@ struct Renderer::Impl {
   VkPipeline build_pipeline(const PipelineSpec& spec);
   VkPipeline mesh_pipeline(uint32_t key);
   void bind(VkCommandBuffer cmd, VkPipeline pipeline);
+  void bind_shape_streams(VkCommandBuffer cmd) const {
+    const VkBuffer streams[2] = {shape_positions.buffer, shape_attributes.buffer};
+    const VkDeviceSize offsets[2] = {0, 0};
+    vkCmdBindVertexBuffers(cmd, 0, 2, streams, offsets);
+  }
   Result<VkShaderModule> load_shader(const std::string& name);
   Status create_resources();
   Status init_ui();
+  Status upload_streams(GpuModel& model, const MeshData& data);
   Status ensure_capacity(Buffer& buffer, VkDeviceSize bytes, VkBufferUsageFlags usage);
   void write_frame_set(FrameSlot& slot);
   VkDescriptorSet make_material_set(VkImageView view);
@@ -161,7 +176,7 @@ struct Renderer::Impl {
   Status wait_all();
   glm::mat4 light_matrix(const Scene& scene) const;
   void record_model(VkCommandBuffer cmd, const GpuModel& model, const glm::mat4& transform,
-                    const std::vector<glm::mat4>& joint_model, const std::vector<int>& skin_offsets,
+                    const std::vector<glm::mat4>& joint_model, const std::vector<int>& instance_output, VkBuffer skinned,
                     const glm::vec4* tint, uint32_t flags, bool shadow_pass);
   void record_shape(VkCommandBuffer cmd, Shape shape, const glm::mat4& transform, const glm::vec4& color,
                     uint32_t variant, bool shadow_pass);
@@ -211,23 +226,24 @@ Renderer::Impl::~Impl() {
     ImGui::DestroyContext();
   }
   for (auto& model : models) {
-    gpu->destroy(model->vertices);
+    gpu->destroy(model->positions);
+    gpu->destroy(model->attributes);
     gpu->destroy(model->indices);
     for (auto& texture : model->textures) gpu->destroy(texture);
   }
   destroy_targets();
   for (FrameSlot& slot : slots) {
-    for (Buffer* b : {&slot.uniforms, &slot.joints, &slot.lines}) gpu->destroy(*b);
+    for (Buffer* b : {&slot.uniforms, &slot.joints, &slot.lines, &slot.skinned}) gpu->destroy(*b);
     if (slot.fence) vkDestroyFence(device, slot.fence, nullptr);
   }
-  for (Buffer* b : {&shape_vertices, &shape_indices}) gpu->destroy(*b);
+  for (Buffer* b : {&shape_positions, &shape_attributes, &shape_indices}) gpu->destroy(*b);
   for (GpuImage* i : {&white, &grey, &shadow}) gpu->destroy(*i);
   if (shadow_framebuffer) vkDestroyFramebuffer(device, shadow_framebuffer, nullptr);
   for (VkPipeline p : mesh_pipelines)
     if (p) vkDestroyPipeline(device, p, nullptr);
   for (VkPipeline p : {shadow_pipelines[0], shadow_pipelines[1], line_pipeline})
     if (p) vkDestroyPipeline(device, p, nullptr);
-  for (VkShaderModule m : {mesh_vert, mesh_frag, shadow_vert, line_vert, line_frag})
+  for (VkShaderModule m : {mesh_vert, mesh_frag, shadow_vert, line_vert, line_frag, skin_comp})
     if (m) vkDestroyShaderModule(device, m, nullptr);
   if (mesh_layout) vkDestroyPipelineLayout(device, mesh_layout, nullptr);
   for (VkDescriptorSetLayout l : {frame_layout, material_layout})
@@ -404,12 +420,12 @@ Result<VkShaderModule> Renderer::Impl::load_shader(const std::string& name) {
 
 Status Renderer::Impl::create_resources() {
   // Descriptor layouts: set 0 per frame (uniforms, joint matrices, shadow map), set 1 per material.
-  VkDescriptorSetLayoutBinding frame_bindings[3]{};
+  // (Joint matrices go to skin.comp, not to the draws.)
+  VkDescriptorSetLayoutBinding frame_bindings[2]{};
   frame_bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-  frame_bindings[1] = {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr};
-  frame_bindings[2] = {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  frame_bindings[1] = {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   VkDescriptorSetLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  layout_info.bindingCount = 3;
+  layout_info.bindingCount = 2;
   layout_info.pBindings = frame_bindings;
   if (vkCreateDescriptorSetLayout(device, &layout_info, nullptr, &frame_layout) != VK_SUCCESS)
     return make_error("vulkan: cannot create descriptor layouts");
@@ -482,6 +498,7 @@ Status Renderer::Impl::create_resources() {
     slot.uniforms = *uniform_buffer;
     if (Status s = ensure_capacity(slot.joints, 256 * sizeof(glm::mat4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT); !s) return s;
     if (Status s = ensure_capacity(slot.lines, 4096 * sizeof(LineVertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT); !s) return s;
+    if (Status s = ensure_capacity(slot.skinned, 1024 * sizeof(PositionNormal), kSkinnedUsage); !s) return s;
     VkDescriptorSetAllocateInfo allocate{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     allocate.descriptorPool = pool;
     allocate.descriptorSetCount = 1;
@@ -501,9 +518,15 @@ Status Renderer::Impl::create_resources() {
     shapes.vertices.insert(shapes.vertices.end(), one.vertices.begin(), one.vertices.end());
     shapes.indices.insert(shapes.indices.end(), one.indices.begin(), one.indices.end());
   }
-  auto vb = gpu->upload_buffer(shapes.vertices.data(), shapes.vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-  if (!vb) return vb.error();
-  shape_vertices = *vb;
+  const VertexStreams shape_streams = split_streams(shapes.vertices);
+  auto positions = gpu->upload_buffer(shape_streams.positions.data(), shape_streams.positions.size() * sizeof(PositionNormal),
+                                      VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  if (!positions) return positions.error();
+  shape_positions = *positions;
+  auto attributes = gpu->upload_buffer(shape_streams.attributes.data(),
+                                       shape_streams.attributes.size() * sizeof(VertexAttributes), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  if (!attributes) return attributes.error();
+  shape_attributes = *attributes;
   auto ib = gpu->upload_buffer(shapes.indices.data(), shapes.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
   if (!ib) return ib.error();
   shape_indices = *ib;
@@ -534,22 +557,20 @@ Status Renderer::Impl::ensure_capacity(Buffer& buffer, VkDeviceSize bytes, VkBuf
 
 void Renderer::Impl::write_frame_set(FrameSlot& slot) {
   VkDescriptorBufferInfo uniform_info{slot.uniforms.buffer, 0, sizeof(FrameUniforms)};
-  VkDescriptorBufferInfo joint_info{slot.joints.buffer, 0, VK_WHOLE_SIZE};
   VkDescriptorImageInfo shadow_info{shadow_sampler, shadow.view, VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL};
-  VkWriteDescriptorSet writes[3]{};
-  for (int i = 0; i < 3; ++i) {
-    writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-    writes[i].dstSet = slot.frame_set;
-    writes[i].dstBinding = uint32_t(i);
-    writes[i].descriptorCount = 1;
+  VkWriteDescriptorSet writes[2]{};
+  for (VkWriteDescriptorSet& write : writes) {
+    write.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    write.dstSet = slot.frame_set;
+    write.descriptorCount = 1;
   }
+  writes[0].dstBinding = 0;
   writes[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
   writes[0].pBufferInfo = &uniform_info;
-  writes[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  writes[1].pBufferInfo = &joint_info;
-  writes[2].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  writes[2].pImageInfo = &shadow_info;
-  vkUpdateDescriptorSets(device, 3, writes, 0, nullptr);
+  writes[1].dstBinding = 2;
+  writes[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  writes[1].pImageInfo = &shadow_info;
+  vkUpdateDescriptorSets(device, 2, writes, 0, nullptr);
 }
 
 VkDescriptorSet Renderer::Impl::make_material_set(VkImageView view) {
@@ -574,13 +595,13 @@ VkDescriptorSet Renderer::Impl::make_material_set(VkImageView view) {
 // carries only the code it runs: CPU rasterisers such as lavapipe execute both sides of every
 // branch, and the ground checker or selection glow would cost every pixel otherwise.
 VkPipeline Renderer::Impl::build_pipeline(const PipelineSpec& spec) {
-  VkVertexInputBindingDescription mesh_binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
-  VkVertexInputAttributeDescription mesh_attributes[5] = {
-      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
-      {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
-      {2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)},
-      {3, 0, VK_FORMAT_R16G16B16A16_UINT, offsetof(Vertex, joints)},
-      {4, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, weights)}};
+  // Stream 0: positions and normals (rigid, or skinned by skin.comp); stream 1: uv.
+  const VkVertexInputBindingDescription mesh_bindings[2] = {{0, sizeof(PositionNormal), VK_VERTEX_INPUT_RATE_VERTEX},
+                                                            {1, sizeof(VertexAttributes), VK_VERTEX_INPUT_RATE_VERTEX}};
+  const VkVertexInputAttributeDescription mesh_attributes[3] = {
+      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(PositionNormal, position)},
+      {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(PositionNormal, normal)},
+      {2, 1, VK_FORMAT_R32G32_SFLOAT, offsetof(VertexAttributes, uv)}};
   VkVertexInputBindingDescription line_binding{0, sizeof(LineVertex), VK_VERTEX_INPUT_RATE_VERTEX};
   VkVertexInputAttributeDescription line_attributes[2] = {
       {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(LineVertex, position)},
@@ -589,12 +610,11 @@ VkPipeline Renderer::Impl::build_pipeline(const PipelineSpec& spec) {
   const bool shadow = spec.kind == PipelineKind::Shadow;
 
   VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-  vertex_input.vertexBindingDescriptionCount = 1;
-  vertex_input.pVertexBindingDescriptions = lines ? &line_binding : &mesh_binding;
-  // shadow.vert reads position, joints and weights only.
-  const VkVertexInputAttributeDescription shadow_attributes[3] = {mesh_attributes[0], mesh_attributes[3], mesh_attributes[4]};
-  vertex_input.vertexAttributeDescriptionCount = lines ? 2 : shadow ? 3 : 5;
-  vertex_input.pVertexAttributeDescriptions = lines ? line_attributes : shadow ? shadow_attributes : mesh_attributes;
+  // shadow.vert reads positions only.
+  vertex_input.vertexBindingDescriptionCount = lines || shadow ? 1 : 2;
+  vertex_input.pVertexBindingDescriptions = lines ? &line_binding : mesh_bindings;
+  vertex_input.vertexAttributeDescriptionCount = lines ? 2 : shadow ? 1 : 3;
+  vertex_input.pVertexAttributeDescriptions = lines ? line_attributes : mesh_attributes;
   VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
   assembly.topology = lines ? VK_PRIMITIVE_TOPOLOGY_LINE_LIST : VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
   VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
@@ -672,12 +692,13 @@ VkPipeline Renderer::Impl::build_pipeline(const PipelineSpec& spec) {
 Status Renderer::Impl::create_pipelines() {
   const std::pair<const char*, VkShaderModule*> modules[] = {
       {"mesh.vert", &mesh_vert}, {"mesh.frag", &mesh_frag}, {"shadow.vert", &shadow_vert},
-      {"line.vert", &line_vert}, {"line.frag", &line_frag}};
+      {"line.vert", &line_vert}, {"line.frag", &line_frag}, {"skin.comp", &skin_comp}};
   for (const auto& [name, module] : modules) {
     auto loaded = load_shader(name);
     if (!loaded) return loaded.error();
     *module = *loaded;
   }
+  if (Status s = skinning.init(device, skin_comp); !s) return s;
   // The common variants up front (a first frame without hitches); the rest on first use.
   for (uint32_t key : {0u, kVariantVertexLit, kVariantSelected})
     if (!mesh_pipeline(key)) return make_error("vulkan: cannot create the mesh pipeline (variant {})", key);
@@ -738,6 +759,30 @@ Status Renderer::Impl::init_ui() {
   return status;
 }
 
+Status Renderer::Impl::upload_streams(GpuModel& model, const MeshData& data) {
+  auto release = [&] {
+    for (Buffer* b : {&model.positions, &model.attributes, &model.indices}) gpu->destroy(*b);
+  };
+  const VertexStreams streams = split_streams(data.vertices);
+  auto positions = gpu->upload_buffer(streams.positions.data(), streams.positions.size() * sizeof(PositionNormal), kStreamUsage);
+  if (!positions) return positions.error();
+  model.positions = *positions;
+  auto attributes =
+      gpu->upload_buffer(streams.attributes.data(), streams.attributes.size() * sizeof(VertexAttributes), kStreamUsage);
+  if (!attributes) {
+    release();
+    return attributes.error();
+  }
+  model.attributes = *attributes;
+  auto indices = gpu->upload_buffer(data.indices.data(), data.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+  if (!indices) {
+    release();
+    return indices.error();
+  }
+  model.indices = *indices;
+  return {};
+}
+
 Result<ModelId> Renderer::add_model(const Model& model) {
   Impl& r = *impl_;
   auto gpu_model = std::make_unique<GpuModel>();
@@ -754,6 +799,7 @@ Result<ModelId> Renderer::add_model(const Model& model) {
   MeshData data;
   for (size_t m = 0; m < model.meshes.size(); ++m) {
     std::vector<DrawRange> ranges;
+    const uint32_t first_vertex = uint32_t(data.vertices.size());
     for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) {
       DrawRange range;
       AppendPrimitiveJob job;
@@ -767,17 +813,10 @@ Result<ModelId> Renderer::add_model(const Model& model) {
       ranges.push_back(range);
     }
     gpu_model->meshes.push_back(std::move(ranges));
+    gpu_model->mesh_vertices.push_back({first_vertex, uint32_t(data.vertices.size()) - first_vertex});
   }
   if (!data.vertices.empty()) {
-    auto vb = r.gpu->upload_buffer(data.vertices.data(), data.vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    if (!vb) return vb.error();
-    gpu_model->vertices = *vb;
-    auto ib = r.gpu->upload_buffer(data.indices.data(), data.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-    if (!ib) {
-      r.gpu->destroy(gpu_model->vertices);
-      return ib.error();
-    }
-    gpu_model->indices = *ib;
+    if (Status s = r.upload_streams(*gpu_model, data); !s) return s.error();
   }
 
   // Textures: an image that failed to decode becomes a grey texel (documented fallback).
@@ -883,26 +922,28 @@ glm::mat4 Renderer::Impl::light_matrix(const Scene& scene) const {
 }
 
 void Renderer::Impl::record_model(VkCommandBuffer cmd, const GpuModel& model, const glm::mat4& transform,
-                                  const std::vector<glm::mat4>& joints, const std::vector<int>& skin_offsets,
-                                  const glm::vec4* tint, uint32_t flags, bool shadow_pass) {
-  if (!model.vertices.buffer) return;
-  const VkDeviceSize offset = 0;
-  vkCmdBindVertexBuffers(cmd, 0, 1, &model.vertices.buffer, &offset);
+                                  const std::vector<glm::mat4>& joints, const std::vector<int>& instance_output,
+                                  VkBuffer skinned, const glm::vec4* tint, uint32_t flags, bool shadow_pass) {
+  if (!model.positions.buffer) return;
   vkCmdBindIndexBuffer(cmd, model.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
   const Model& m = model.info.model;
-  for (const auto& instance : m.instances) {
+  for (size_t i = 0; i < m.instances.size(); ++i) {
+    const MeshInstance& instance = m.instances[i];
     if (instance.mesh < 0 || size_t(instance.mesh) >= model.meshes.size()) continue;
+    // Skinned instances draw skin.comp's output (already in model space); rigid ones their
+    // own positions, placed by their joint.
+    const int output = i < instance_output.size() ? instance_output[i] : -1;
+    const VkBuffer streams[2] = {output >= 0 ? skinned : model.positions.buffer, model.attributes.buffer};
+    const VkDeviceSize offsets[2] = {0, 0};
+    vkCmdBindVertexBuffers(cmd, 0, 2, streams, offsets);
+    const int32_t rebase = output >= 0 ? output - int32_t(model.mesh_vertices[size_t(instance.mesh)].first) : 0;
     DrawConstants constants{};
-    const bool skinned = instance.skin >= 0 && size_t(instance.skin) < skin_offsets.size();
-    if (skinned) {
+    if (output >= 0) {
       constants.model = transform;
-      constants.info = glm::ivec4(skin_offsets[size_t(instance.skin)], int(flags | kFlagSkinned), 0, 0);
     } else {
       const glm::mat4 joint = (instance.joint >= 0 && size_t(instance.joint) < joints.size()) ? joints[size_t(instance.joint)] : glm::mat4(1.0f);
       constants.model = transform * joint * instance.local;
-      constants.info = glm::ivec4(0, int(flags), 0, 0);
     }
-    if (shadow_pass) constants.info.y |= int(kFlagShadow);
     for (const DrawRange& range : model.meshes[size_t(instance.mesh)]) {
       VkDescriptorSet set = default_material;
       uint32_t key = 0;
@@ -920,7 +961,7 @@ void Renderer::Impl::record_model(VkCommandBuffer cmd, const GpuModel& model, co
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, mesh_layout, 1, 1, &set, 0, nullptr);
       }
       vkCmdPushConstants(cmd, mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(constants), &constants);
-      vkCmdDrawIndexed(cmd, range.index_count, 1, range.first_index, range.vertex_offset, 0);
+      vkCmdDrawIndexed(cmd, range.index_count, 1, range.first_index, range.vertex_offset + rebase, 0);
     }
   }
 }
@@ -929,7 +970,7 @@ void Renderer::Impl::record_shape(VkCommandBuffer cmd, Shape shape, const glm::m
                                   uint32_t variant, bool shadow_pass) {
   bind(cmd, shadow_pass ? shadow_pipelines[0] : mesh_pipeline(variant));
   const DrawRange& range = shape_ranges[size_t(shape)];
-  DrawConstants constants{transform, color, glm::ivec4(0, shadow_pass ? int(kFlagShadow) : 0, 0, 0)};
+  DrawConstants constants{transform, color, glm::ivec4(0)};
   vkCmdPushConstants(cmd, mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(constants), &constants);
   vkCmdDrawIndexed(cmd, range.index_count, 1, range.first_index, range.vertex_offset, 0);
 }
@@ -948,9 +989,12 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
     glm::vec4 tint;
     uint32_t flags;
     bool use_tint;
+    std::vector<int> instance_output;  // per instance: its first vertex in slot.skinned, -1 rigid
   };
   std::vector<ModelDraw> draws;
   std::vector<glm::mat4> skin_matrices;
+  std::vector<std::pair<const GpuModel*, SkinJob>> skin_jobs;
+  uint32_t skinned_vertices = 0;
   auto add_draw = [&](ModelId id, const glm::mat4& transform, const std::vector<glm::mat4>* pose, const glm::vec4* tint,
                       uint32_t flags) {
     if (id < 0 || size_t(id) >= r.models.size()) return;
@@ -965,6 +1009,16 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
         skin_matrices.push_back(jm * (k < skin.inverse_bind.size() ? skin.inverse_bind[k] : glm::mat4(1.0f)));
       }
     }
+    for (const MeshInstance& instance : model.info.model.instances) {
+      const bool skinned = instance.skin >= 0 && size_t(instance.skin) < d.skin_offsets.size() && instance.mesh >= 0 &&
+                           size_t(instance.mesh) < model.mesh_vertices.size();
+      d.instance_output.push_back(skinned ? int(skinned_vertices) : -1);
+      if (!skinned) continue;
+      const auto& range = model.mesh_vertices[size_t(instance.mesh)];
+      skin_jobs.push_back({&model, SkinJob{range.first, range.count, uint32_t(d.skin_offsets[size_t(instance.skin)]),
+                                                   skinned_vertices}});
+      skinned_vertices += range.count;
+    }
     draws.push_back(std::move(d));
   };
   for (const auto& c : scene.characters)
@@ -975,11 +1029,11 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
     const glm::vec4 tint = o.color;
     add_draw(o.model, o.transform, nullptr, &tint, int(i) == scene.selected ? kFlagSelected : 0);
   }
-  const VkBuffer old_joints = slot.joints.buffer;
   if (Status s = r.ensure_capacity(slot.joints, std::max<size_t>(skin_matrices.size(), 1) * sizeof(glm::mat4),
                                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT); !s)
     return s;
-  if (slot.joints.buffer != old_joints) r.write_frame_set(slot);
+  if (Status s = r.ensure_capacity(slot.skinned, std::max<size_t>(skinned_vertices, 1) * sizeof(PositionNormal), kSkinnedUsage); !s)
+    return s;
   if (!skin_matrices.empty()) std::memcpy(slot.joints.mapped, skin_matrices.data(), skin_matrices.size() * sizeof(glm::mat4));
 
   // Debug lines of the enabled layers, plus the selected object's bounds.
@@ -1039,6 +1093,14 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   vkBeginCommandBuffer(cmd, &begin);
   const VkDeviceSize zero = 0;
 
+  // Skinning, once for both passes.
+  if (!skin_jobs.empty()) {
+    r.skinning.bind(cmd);
+    for (const auto& [model, job] : skin_jobs)
+      r.skinning.dispatch(cmd, {slot.joints.buffer, slot.skinned.buffer, model->positions.buffer, model->attributes.buffer}, job);
+    SkinningPass::barrier_to_vertex_input(cmd);
+  }
+
   // Shadow pass.
   {
     VkClearValue clear{};
@@ -1057,8 +1119,8 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
       vkCmdSetScissor(cmd, 0, 1, &scissor);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &slot.frame_set, 0, nullptr);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 1, 1, &r.default_material, 0, nullptr);
-      for (const ModelDraw& d : draws) r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.skin_offsets, nullptr, d.flags, true);
-      vkCmdBindVertexBuffers(cmd, 0, 1, &r.shape_vertices.buffer, &zero);
+      for (const ModelDraw& d : draws) r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.instance_output, slot.skinned.buffer, nullptr, d.flags, true);
+      r.bind_shape_streams(cmd);
       vkCmdBindIndexBuffer(cmd, r.shape_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
       for (const auto& o : scene.objects)
         if (o.visible && o.selectable && o.model < 0) r.record_shape(cmd, o.shape, o.transform, glm::vec4(1.0f), 0, true);
@@ -1087,8 +1149,9 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   // Roughly front to back, so early depth tests skip shading what is hidden: characters and
   // models, then selectable objects, then scenery (walls, floor), then the ground.
   for (const ModelDraw& d : draws)
-    r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.skin_offsets, d.use_tint ? &d.tint : nullptr, d.flags, false);
-  vkCmdBindVertexBuffers(cmd, 0, 1, &r.shape_vertices.buffer, &zero);
+    r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.instance_output, slot.skinned.buffer,
+                   d.use_tint ? &d.tint : nullptr, d.flags, false);
+  r.bind_shape_streams(cmd);
   vkCmdBindIndexBuffer(cmd, r.shape_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
   for (bool scenery : {false, true})
     for (size_t i = 0; i < scene.objects.size(); ++i) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "deixis/render/mesh_data.hpp"
 
 namespace dx::render {
@@ -108,6 +110,38 @@ TEST_P(ShapeTest, FitsTheUnitCubeAndNormalsPointOutwards) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, ShapeTest, ::testing::Values(Shape::Box, Shape::Sphere, Shape::Cylinder, Shape::Cone, Shape::Plane));
+
+}  // namespace
+}  // namespace dx::render
+
+namespace dx::render {
+namespace {
+
+// The two GPU streams carry exactly the interleaved vertex's data, in the layout skin.comp reads.
+TEST(SplitStreams, KeepsEveryFieldAndTheLayoutSkinningReads) {
+  Vertex v;
+  v.position = {1.0f, 2.0f, 3.0f};
+  v.normal = {0.0f, 0.0f, 1.0f};
+  v.uv = {0.25f, 0.75f};
+  v.joints = {1, 2, 300, 65535};
+  v.weights = {0.4f, 0.3f, 0.2f, 0.1f};
+  const std::vector<Vertex> vertices{Vertex{}, v};
+  const VertexStreams streams = split_streams(vertices);
+  ASSERT_EQ(streams.positions.size(), 2u);
+  ASSERT_EQ(streams.attributes.size(), 2u);
+  EXPECT_EQ(streams.positions[1].position, glm::vec4(1.0f, 2.0f, 3.0f, 1.0f));
+  EXPECT_EQ(streams.positions[1].normal, glm::vec4(0.0f, 0.0f, 1.0f, 0.0f));
+  EXPECT_EQ(streams.attributes[1].uv, v.uv);
+  EXPECT_EQ(streams.attributes[1].weights, v.weights);
+  // skin.comp reads each VertexAttributes as two uvec4: (uv.x, uv.y, joints 0|1<<16, joints 2|3<<16), weights.
+  uint32_t words[8];
+  std::memcpy(words, &streams.attributes[1], sizeof(words));
+  EXPECT_EQ(words[2], 1u | (2u << 16));
+  EXPECT_EQ(words[3], 300u | (65535u << 16));
+  float weight0;
+  std::memcpy(&weight0, &words[4], sizeof(float));
+  EXPECT_FLOAT_EQ(weight0, 0.4f);
+}
 
 }  // namespace
 }  // namespace dx::render
