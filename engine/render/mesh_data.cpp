@@ -1,5 +1,7 @@
 #include "deixis/render/mesh_data.hpp"
 
+#include <meshoptimizer.h>
+
 #include <algorithm>
 
 namespace dx::render {
@@ -98,6 +100,42 @@ Status AppendPrimitiveJob::Run() const {
     if (flat && !p.indices.empty()) warnings->push_back(label + ": no normals, using flat face normals");
     if (dropped)
       warnings->push_back(fmt::format("{}: joint indices past the skin's {} joints were dropped", label, skin_joint_count));
+  }
+  return {};
+}
+
+Status BuildLodsJob::Run() const {
+  if (!Validate()) return make_error("BuildLodsJob: missing data or range");
+  MeshData& mesh = *data;
+  DrawRange& r = *range;
+  if (r.index_count < 3 || size_t(r.first_index) + r.index_count > mesh.indices.size()) return {};
+  uint32_t vertex_count = 0;
+  for (uint32_t i = 0; i < r.index_count; ++i) vertex_count = std::max(vertex_count, mesh.indices[r.first_index + i] + 1);
+  if (size_t(r.vertex_offset) + vertex_count > mesh.vertices.size())
+    return make_error("BuildLodsJob: indices point past the vertices");
+  uint32_t* indices = mesh.indices.data() + r.first_index;
+  meshopt_optimizeVertexCache(indices, indices, r.index_count, vertex_count);
+
+  const float* positions = &mesh.vertices[size_t(r.vertex_offset)].position.x;
+  const float scale = meshopt_simplifyScale(positions, vertex_count, sizeof(Vertex));
+  std::vector<uint32_t> previous(indices, indices + r.index_count);
+  r.lods.clear();
+  for (int level = 0; level < max_levels && scale > 0.0f; ++level) {
+    std::vector<uint32_t> lod(previous.size());
+    float relative_error = 0.0f;
+    const size_t count = meshopt_simplify(lod.data(), previous.data(), previous.size(), positions, vertex_count, sizeof(Vertex),
+                                          previous.size() / 2 / 3 * 3, max_error / scale, meshopt_SimplifyLockBorder,
+                                          &relative_error);
+    if (count == 0 || count > previous.size() * 3 / 4) break;  // no longer worth a level
+    lod.resize(count);
+    meshopt_optimizeVertexCache(lod.data(), lod.data(), count, vertex_count);
+    const float error = relative_error * scale;
+    // Errors of successive levels add up at most: each level simplifies the one before.
+    const float total = error + (r.lods.empty() ? 0.0f : r.lods.back().error);
+    r.lods.push_back({uint32_t(mesh.indices.size()), uint32_t(count), total});
+    mesh.indices.insert(mesh.indices.end(), lod.begin(), lod.end());
+    indices = mesh.indices.data() + r.first_index;  // the insert may have moved the array
+    previous = std::move(lod);
   }
   return {};
 }

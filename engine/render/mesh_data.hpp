@@ -42,12 +42,21 @@ struct VertexStreams {
 };
 VertexStreams split_streams(std::span<const Vertex> vertices);
 
+// A coarser index list over the same vertices (meshoptimizer's simplifier), and how far its
+// surface may stray from the full mesh, in the mesh's own units (metres for glTF).
+struct DrawLod {
+  uint32_t first_index = 0;
+  uint32_t index_count = 0;
+  float error = 0.0f;
+};
+
 // A range of MeshData::indices drawn with one material.
 struct DrawRange {
   uint32_t first_index = 0;
   uint32_t index_count = 0;
   int32_t vertex_offset = 0;
   int material = -1;
+  std::vector<DrawLod> lods;  // coarser levels, coarsest last (BuildLodsJob); may be empty
 };
 
 struct MeshData {
@@ -74,6 +83,21 @@ struct AppendPrimitiveJob {
   std::vector<std::string>* warnings = nullptr;  // output, appended to (optional)
 
   bool Validate() const { return primitive && out && out_range; }
+  Status Run() const;
+};
+
+// Reorders a range's triangles for the post-transform vertex cache and appends coarser levels
+// of detail to `data->indices` (each about half the previous, borders locked so the seams
+// between primitives stay closed). Levels stop when the simplifier cannot halve any more or
+// its error would pass `max_error` (mesh units). The renderer draws the coarsest level whose
+// error stays under half a pixel on screen, or under a shadow-map texel in the shadow pass.
+struct BuildLodsJob {
+  MeshData* data = nullptr;    // input and output: indices reordered, levels appended
+  DrawRange* range = nullptr;  // input and output: lods filled
+  int max_levels = 3;          // input
+  float max_error = 0.02f;     // input
+
+  bool Validate() const { return data && range && max_levels >= 0; }
   Status Run() const;
 };
 

@@ -30,6 +30,20 @@ constexpr uint32_t kVariantTextured = 1, kVariantGround = 2, kVariantSelected = 
 constexpr uint32_t kKeyDoubleSided = 32, kPipelineKeyMask = 63;
 // Materials rougher than this get no specular highlight (it would be broad and faint).
 constexpr float kGlossyRoughness = 0.8f;
+// Primitives smaller than this are always drawn whole.
+constexpr uint32_t kLodMinTriangles = 256;
+
+// The coarsest level of `range` whose error is within `budget` (mesh units).
+std::pair<uint32_t, uint32_t> pick_lod(const DrawRange& range, float budget) {
+  std::pair<uint32_t, uint32_t> pick{range.first_index, range.index_count};
+  for (const DrawLod& lod : range.lods)
+    if (lod.error <= budget) pick = {lod.first_index, lod.index_count};
+  return pick;
+}
+
+float max_scale(const glm::mat4& m) {
+  return std::max({glm::length(glm::vec3(m[0])), glm::length(glm::vec3(m[1])), glm::length(glm::vec3(m[2])), 1e-6f});
+}
 constexpr VkBufferUsageFlags kStreamUsage = VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 constexpr VkBufferUsageFlags kSkinnedUsage = kStreamUsage;
 
@@ -124,6 +138,7 @@ struct Renderer::Impl {
   std::array<VkPipeline, 2> shadow_pipelines{};                  // [double-sided]
   VkPipeline line_pipeline = VK_NULL_HANDLE;
   VkPipeline bound_pipeline = VK_NULL_HANDLE;  // while recording
+  FrameStats stats;                            // of the frame being recorded
   VkDescriptorPool pool = VK_NULL_HANDLE, ui_pool = VK_NULL_HANDLE;
   VkDescriptorSet default_material = VK_NULL_HANDLE;
   VkSampler texture_sampler = VK_NULL_HANDLE, shadow_sampler = VK_NULL_HANDLE;
@@ -160,6 +175,10 @@ struct Renderer::Impl {
   VkPipeline build_pipeline(const PipelineSpec& spec);
   VkPipeline mesh_pipeline(uint32_t key);
   void bind(VkCommandBuffer cmd, VkPipeline pipeline);
+  void count_draw(uint32_t index_count, bool shadow_pass) {
+    ++stats.draws;
+    (shadow_pass ? stats.shadow_triangles : stats.triangles) += index_count / 3;
+  }
   void bind_shape_streams(VkCommandBuffer cmd) const {
     const VkBuffer streams[2] = {shape_positions.buffer, shape_attributes.buffer};
     const VkDeviceSize offsets[2] = {0, 0};
@@ -175,9 +194,10 @@ struct Renderer::Impl {
   Status wait_slot(FrameSlot& slot);
   Status wait_all();
   glm::mat4 light_matrix(const Scene& scene) const;
+  float lod_budget(const Scene& scene, const GpuModel& model, const glm::mat4& transform) const;
   void record_model(VkCommandBuffer cmd, const GpuModel& model, const glm::mat4& transform,
                     const std::vector<glm::mat4>& joint_model, const std::vector<int>& instance_output, VkBuffer skinned,
-                    const glm::vec4* tint, uint32_t flags, bool shadow_pass);
+                    const glm::vec4* tint, uint32_t flags, bool shadow_pass, float lod_budget);
   void record_shape(VkCommandBuffer cmd, Shape shape, const glm::mat4& transform, const glm::vec4& color,
                     uint32_t variant, bool shadow_pass);
 };
@@ -810,6 +830,12 @@ Result<ModelId> Renderer::add_model(const Model& model) {
       job.out_range = &range;
       job.warnings = &info.warnings;
       if (Status s = job.Run(); !s) return s.error();
+      if (range.index_count >= 3 * kLodMinTriangles) {
+        BuildLodsJob lods;
+        lods.data = &data;
+        lods.range = &range;
+        if (Status s = lods.Run(); !s) return make_error("{}: {}", job.label, s.message());
+      }
       ranges.push_back(range);
     }
     gpu_model->meshes.push_back(std::move(ranges));
@@ -890,6 +916,7 @@ Status Renderer::Impl::wait_all() {
 }
 
 Status Renderer::wait() { return impl_->wait_all(); }
+const FrameStats& Renderer::last_frame_stats() const { return impl_->stats; }
 
 // Orthographic light frustum around what is drawn, so the shadow map covers the scene tightly.
 glm::mat4 Renderer::Impl::light_matrix(const Scene& scene) const {
@@ -921,9 +948,21 @@ glm::mat4 Renderer::Impl::light_matrix(const Scene& scene) const {
   return to_vulkan * projection * view;
 }
 
+// World-space error allowed for `model` this frame: lod_pixel_error pixels at the distance of
+// its bounds' nearest point to the camera.
+float Renderer::Impl::lod_budget(const Scene& scene, const GpuModel& model, const glm::mat4& transform) const {
+  if (options.lod_pixel_error <= 0.0f) return 0.0f;
+  const glm::vec3 centre(transform * glm::vec4(0.5f * (model.info.bounds_min + model.info.bounds_max), 1.0f));
+  const float radius = 0.5f * glm::length(model.info.bounds_max - model.info.bounds_min) * max_scale(transform);
+  const float distance = std::max(glm::length(scene.camera.position - centre) - radius, scene.camera.near_m);
+  const float pixels_per_metre = float(height) / (2.0f * std::tan(glm::radians(scene.camera.fov_y_deg) * 0.5f) * distance);
+  return options.lod_pixel_error / pixels_per_metre;
+}
+
 void Renderer::Impl::record_model(VkCommandBuffer cmd, const GpuModel& model, const glm::mat4& transform,
                                   const std::vector<glm::mat4>& joints, const std::vector<int>& instance_output,
-                                  VkBuffer skinned, const glm::vec4* tint, uint32_t flags, bool shadow_pass) {
+                                  VkBuffer skinned, const glm::vec4* tint, uint32_t flags, bool shadow_pass,
+                                  float lod_budget) {
   if (!model.positions.buffer) return;
   vkCmdBindIndexBuffer(cmd, model.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
   const Model& m = model.info.model;
@@ -961,7 +1000,10 @@ void Renderer::Impl::record_model(VkCommandBuffer cmd, const GpuModel& model, co
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, mesh_layout, 1, 1, &set, 0, nullptr);
       }
       vkCmdPushConstants(cmd, mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(constants), &constants);
-      vkCmdDrawIndexed(cmd, range.index_count, 1, range.first_index, range.vertex_offset + rebase, 0);
+      // lod_budget is in world units; the levels' errors are in the mesh's.
+      const auto [first, count] = pick_lod(range, lod_budget / max_scale(constants.model));
+      vkCmdDrawIndexed(cmd, count, 1, first, range.vertex_offset + rebase, 0);
+      count_draw(count, shadow_pass);
     }
   }
 }
@@ -973,6 +1015,7 @@ void Renderer::Impl::record_shape(VkCommandBuffer cmd, Shape shape, const glm::m
   DrawConstants constants{transform, color, glm::ivec4(0)};
   vkCmdPushConstants(cmd, mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(constants), &constants);
   vkCmdDrawIndexed(cmd, range.index_count, 1, range.first_index, range.vertex_offset, 0);
+  count_draw(range.index_count, shadow_pass);
 }
 
 Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks* hooks) {
@@ -1060,6 +1103,11 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   FrameUniforms u{};
   u.view_proj = scene.camera.projection(float(r.width) / float(r.height)) * scene.camera.view();
   u.light_view_proj = r.light_matrix(scene);
+  // One shadow-map texel, in world units (the light's projection is orthographic: its x row
+  // scales by 1 / half-width).
+  const float shadow_budget = r.options.lod_pixel_error <= 0.0f ? 0.0f
+      : 2.0f / std::max(glm::length(glm::vec3(u.light_view_proj[0][0], u.light_view_proj[1][0], u.light_view_proj[2][0])), 1e-6f) /
+            float(std::max<uint32_t>(r.options.shadow_size, 1));
   u.camera_pos = glm::vec4(scene.camera.position, 1.0f);
   u.key_dir = glm::vec4(glm::normalize(light.key_direction), 0.0f);
   // Lambertian BRDF albedo / pi, as glTF and Filament define light intensity.
@@ -1088,6 +1136,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   VkCommandBuffer cmd = slot.commands;
   vkResetCommandBuffer(cmd, 0);
   r.bound_pipeline = VK_NULL_HANDLE;
+  r.stats = {};
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   vkBeginCommandBuffer(cmd, &begin);
@@ -1119,7 +1168,8 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
       vkCmdSetScissor(cmd, 0, 1, &scissor);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 0, 1, &slot.frame_set, 0, nullptr);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.mesh_layout, 1, 1, &r.default_material, 0, nullptr);
-      for (const ModelDraw& d : draws) r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.instance_output, slot.skinned.buffer, nullptr, d.flags, true);
+      for (const ModelDraw& d : draws) r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.instance_output, slot.skinned.buffer, nullptr, d.flags, true,
+                       shadow_budget);
       r.bind_shape_streams(cmd);
       vkCmdBindIndexBuffer(cmd, r.shape_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
       for (const auto& o : scene.objects)
@@ -1150,7 +1200,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   // models, then selectable objects, then scenery (walls, floor), then the ground.
   for (const ModelDraw& d : draws)
     r.record_model(cmd, *d.model, d.transform, *d.joint_model, d.instance_output, slot.skinned.buffer,
-                   d.use_tint ? &d.tint : nullptr, d.flags, false);
+                   d.use_tint ? &d.tint : nullptr, d.flags, false, r.lod_budget(scene, *d.model, d.transform));
   r.bind_shape_streams(cmd);
   vkCmdBindIndexBuffer(cmd, r.shape_indices.buffer, 0, VK_INDEX_TYPE_UINT32);
   for (bool scenery : {false, true})

@@ -27,6 +27,9 @@ struct RendererOptions {
   bool msaa = true;             // 4x where the device has it
   bool ui = true;               // create the Dear ImGui context and Vulkan backend
   uint32_t shadow_size = 1024;  // shadow map texels per side; 0 disables shadows
+  // Levels of detail (BuildLodsJob): the coarsest whose error is under lod_pixel_error pixels
+  // on screen (or one shadow-map texel in the shadow pass). 0 always draws the full meshes.
+  float lod_pixel_error = 0.5f;
   // Folder of the compiled *.spv; empty: env DEIXIS_SHADER_DIR, else shaders/ next to the
   // executable, else the build tree's shader folder.
   std::string shader_dir;
@@ -54,6 +57,13 @@ struct FrameHooks {
   std::function<void(VkCommandBuffer)> after;  // the colour target is in TRANSFER_SRC layout
 };
 
+// What the last draw() recorded.
+struct FrameStats {
+  uint32_t draws = 0;             // draw calls, both passes
+  uint64_t triangles = 0;         // main pass
+  uint64_t shadow_triangles = 0;  // shadow pass
+};
+
 class Renderer {
  public:
   static Result<std::unique_ptr<Renderer>> create(const RendererOptions& options);
@@ -77,6 +87,7 @@ class Renderer {
   Result<RgbaImage> read_back();
   // Waits until the GPU has finished the last frame (benchmarks time whole frames with it).
   Status wait();
+  const FrameStats& last_frame_stats() const;
 
   // Set by the window target once ImGui_ImplGlfw is initialised: the platform backend then
   // provides display size, time and input; otherwise the renderer sets size and a 1/60 s step.

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <set>
 
 #include "deixis/render/mesh_data.hpp"
 
@@ -141,6 +143,85 @@ TEST(SplitStreams, KeepsEveryFieldAndTheLayoutSkinningReads) {
   float weight0;
   std::memcpy(&weight0, &words[4], sizeof(float));
   EXPECT_FLOAT_EQ(weight0, 0.4f);
+}
+
+}  // namespace
+}  // namespace dx::render
+
+namespace dx::render {
+namespace {
+
+// A bumpy n x n grid in XZ (one primitive), so simplification has real curvature to keep.
+MeshData bumpy_grid(int n) {
+  MeshData mesh;
+  for (int z = 0; z <= n; ++z)
+    for (int x = 0; x <= n; ++x) {
+      Vertex v;
+      const float fx = float(x) / float(n), fz = float(z) / float(n);
+      v.position = {fx, 0.02f * std::sin(6.0f * fx) * std::cos(5.0f * fz), fz};
+      mesh.vertices.push_back(v);
+    }
+  for (int z = 0; z < n; ++z)
+    for (int x = 0; x < n; ++x) {
+      const uint32_t a = uint32_t(z * (n + 1) + x), b = a + 1, c = a + uint32_t(n + 1), d = c + 1;
+      for (uint32_t i : {a, c, b, b, c, d}) mesh.indices.push_back(i);
+    }
+  return mesh;
+}
+
+TEST(BuildLods, EachLevelIsCoarserAndWithinTheErrorBound) {
+  MeshData mesh = bumpy_grid(48);
+  DrawRange range{0, uint32_t(mesh.indices.size()), 0, -1, {}};
+  const std::multiset<uint32_t> full(mesh.indices.begin(), mesh.indices.end());
+  BuildLodsJob job;
+  job.data = &mesh;
+  job.range = &range;
+  job.max_error = 0.01f;
+  ASSERT_TRUE(job.Run().ok());
+  // The full level is only reordered.
+  EXPECT_EQ(std::multiset<uint32_t>(mesh.indices.begin(), mesh.indices.begin() + range.index_count), full);
+  ASSERT_FALSE(range.lods.empty());
+  uint32_t previous = range.index_count;
+  float previous_error = 0.0f;
+  for (const DrawLod& lod : range.lods) {
+    EXPECT_LT(lod.index_count, previous);
+    EXPECT_EQ(lod.index_count % 3, 0u);
+    EXPECT_GE(lod.error, previous_error);
+    EXPECT_LE(lod.error, 0.01f * float(range.lods.size()) + 1e-6f);
+    ASSERT_LE(size_t(lod.first_index) + lod.index_count, mesh.indices.size());
+    for (uint32_t i = 0; i < lod.index_count; ++i) EXPECT_LT(mesh.indices[lod.first_index + i], mesh.vertices.size());
+    previous = lod.index_count;
+    previous_error = lod.error;
+  }
+}
+
+// Borders are locked: every vertex on the grid's outline stays in every level, so primitives
+// that meet there (material seams) cannot open cracks.
+TEST(BuildLods, KeepsTheBorderVertices) {
+  const int n = 32;
+  MeshData mesh = bumpy_grid(n);
+  DrawRange range{0, uint32_t(mesh.indices.size()), 0, -1, {}};
+  BuildLodsJob job;
+  job.data = &mesh;
+  job.range = &range;
+  ASSERT_TRUE(job.Run().ok());
+  ASSERT_FALSE(range.lods.empty());
+  for (const DrawLod& lod : range.lods) {
+    const std::set<uint32_t> used(mesh.indices.begin() + lod.first_index, mesh.indices.begin() + lod.first_index + lod.index_count);
+    for (int i = 0; i <= n; ++i)
+      for (uint32_t border : {uint32_t(i), uint32_t(n * (n + 1) + i), uint32_t(i * (n + 1)), uint32_t(i * (n + 1) + n)})
+        EXPECT_TRUE(used.count(border)) << "border vertex " << border << " dropped";
+  }
+}
+
+TEST(BuildLods, RefusesIndicesPastTheVertices) {
+  MeshData mesh = bumpy_grid(4);
+  mesh.indices[5] = 10000;
+  DrawRange range{0, uint32_t(mesh.indices.size()), 0, -1, {}};
+  BuildLodsJob job;
+  job.data = &mesh;
+  job.range = &range;
+  EXPECT_FALSE(job.Run().ok());
 }
 
 }  // namespace

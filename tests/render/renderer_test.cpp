@@ -218,6 +218,34 @@ TEST(Renderer, BackFacesAreCulledUnlessTheMaterialIsDoubleSided) {
   expect_no_validation_messages(*renderer);
 }
 
+// Levels of detail at the default half-pixel budget: fewer triangles, the same picture (within
+// 1% of pixels by more than 5/255; the golden tolerance is 0.1%).
+TEST(Renderer, LevelsOfDetailDrawFewerTrianglesForTheSamePicture) {
+  RgbaImage images[2];
+  uint64_t triangles[2] = {0, 0}, shadow_triangles[2] = {0, 0};
+  for (int lod = 0; lod < 2; ++lod) {
+    RendererOptions options;
+    options.width = kWidth;
+    options.height = kHeight;
+    options.gpu.validation = true;
+    options.ui = false;
+    options.shader_dir = DEIXIS_SHADER_DIR;
+    options.lod_pixel_error = lod ? 0.5f : 0.0f;
+    auto renderer = Renderer::create(options);
+    ASSERT_TRUE(renderer) << renderer.error().message;
+    Stage stage = load(**renderer, kScenario, kTrainer);
+    images[lod] = draw_and_read(**renderer, stage.scene);
+    triangles[lod] = (*renderer)->last_frame_stats().triangles;
+    shadow_triangles[lod] = (*renderer)->last_frame_stats().shadow_triangles;
+    expect_no_validation_messages(**renderer);
+  }
+  EXPECT_LT(triangles[1], triangles[0] * 3 / 4);
+  EXPECT_LT(shadow_triangles[1], shadow_triangles[0] * 3 / 4);
+  auto diff = compare_images(images[1], images[0], 5);
+  ASSERT_TRUE(diff);
+  EXPECT_LT(diff->fraction(), 0.01) << diff->differing << " pixels differ";
+}
+
 TEST(BadInput, MeshWithoutNormalsUsesFlatNormals) {
   auto renderer = make_renderer();
   ASSERT_TRUE(renderer);

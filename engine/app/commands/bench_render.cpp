@@ -22,6 +22,7 @@ struct BenchRenderJob {
   bool json = false;
   std::string gpu;
   bool no_msaa = false;
+  bool no_lod = false;
   uint32_t shadow_size = 1024;
 
   int Run() const {
@@ -33,6 +34,7 @@ struct BenchRenderJob {
     options.height = size->y;
     options.gpu.gpu = gpu;
     options.msaa = !no_msaa;
+    if (no_lod) options.lod_pixel_error = 0.0f;
     options.ui = false;
     options.shadow_size = shadow_size;
     auto renderer = render::Renderer::create(options);
@@ -75,6 +77,7 @@ struct BenchRenderJob {
     const double median = sorted[sorted.size() / 2];
     const double p99 = sorted[std::min(sorted.size() - 1, size_t(double(sorted.size()) * 0.99))];
     const double fps = 1000.0 * double(ms.size()) / total;
+    const render::FrameStats stats = (*renderer)->last_frame_stats();
     if (json) {
       nlohmann::json out{{"fps", fps},
                          {"frame_ms_median", median},
@@ -83,12 +86,15 @@ struct BenchRenderJob {
                          {"width", size->x},
                          {"height", size->y},
                          {"msaa", int((*renderer)->samples())},
+                         {"draws", stats.draws},
+                         {"triangles", stats.triangles},
+                         {"shadow_triangles", stats.shadow_triangles},
                          {"device", (*renderer)->device_name()}};
       std::printf("%s\n", out.dump().c_str());
     } else {
-      std::printf("%s, %ux%u, %d frames, msaa %dx: %.1f fps, median %.2f ms, p99 %.2f ms\n",
+      std::printf("%s, %ux%u, %d frames, msaa %dx: %.1f fps, median %.2f ms, p99 %.2f ms (%u draws, %llu + %llu shadow triangles)\n",
                   (*renderer)->device_name().c_str(), size->x, size->y, frames, int((*renderer)->samples()), fps,
-                  median, p99);
+                  median, p99, stats.draws, (unsigned long long)stats.triangles, (unsigned long long)stats.shadow_triangles);
     }
     return kExitOk;
   }
@@ -117,6 +123,7 @@ void setup(CLI::App& root, AppContext& context) {
   command->add_flag("--json", job->json, "Print one JSON object: fps, frame_ms_median, frame_ms_p99, device");
   command->add_option("--gpu", job->gpu, "Use the Vulkan device whose name contains this (also DEIXIS_GPU)");
   command->add_flag("--no-msaa", job->no_msaa, "Disable 4x multisampling");
+  command->add_flag("--no-lod", job->no_lod, "Always draw meshes at full detail (no simplified levels)");
   command->add_option("--shadow-size", job->shadow_size, "Shadow map texels per side (0: no shadow pass)")->capture_default_str();
   command->callback([job, &context] { context.exit_code = job->Run(); });
 }

@@ -23,6 +23,7 @@ struct RenderJob {
   std::string gpu;
   std::string shader_dir;
   bool no_msaa = false;
+  bool no_lod = false;
   bool validation = false;
 
   int Run() const {
@@ -35,6 +36,7 @@ struct RenderJob {
     options.gpu.validation = validation;
     options.shader_dir = shader_dir;
     options.msaa = !no_msaa;
+    if (no_lod) options.lod_pixel_error = 0.0f;
     options.ui = ui;
     auto renderer = render::Renderer::create(options);
     if (!renderer) return fail(renderer.error().message);
@@ -94,6 +96,7 @@ void setup(CLI::App& root, AppContext& context) {
   command->add_option("--gpu", job->gpu, "Use the Vulkan device whose name contains this (also DEIXIS_GPU)");
   command->add_option("--shader-dir", job->shader_dir, "Folder of compiled shaders (also DEIXIS_SHADER_DIR)");
   command->add_flag("--no-msaa", job->no_msaa, "Disable 4x multisampling");
+  command->add_flag("--no-lod", job->no_lod, "Always draw meshes at full detail (no simplified levels)");
   command->add_flag("--validation", job->validation, "Enable Vulkan validation layers; any message fails");
   command->callback([job, &context] { context.exit_code = job->Run(); });
 }
