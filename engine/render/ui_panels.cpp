@@ -27,8 +27,11 @@ void draw_panels(Scene& scene, UiState& state) {
     }
   }
   if (ImGui::CollapsingHeader("Debug drawing", ImGuiTreeNodeFlags_DefaultOpen)) {
-    for (size_t layer = 0; layer < DebugDraw::kLayers; ++layer)
+    for (size_t layer = 0; layer < DebugDraw::kLayers; ++layer) {
       ImGui::Checkbox(debug_layer_name(DebugLayer(layer)), &scene.debug.enabled[layer]);
+      const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
+      state.layer_checkbox_rects[layer] = glm::vec4(lo.x, lo.y, hi.x, hi.y);
+    }
     ImGui::Checkbox("Ground", &scene.ground);
   }
   ImGui::End();

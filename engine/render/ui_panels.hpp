@@ -1,6 +1,7 @@
 #pragma once
 // The standard ImGui panels: object list (click to select), debug-layer toggles, frame info.
 // Used by `deixis run` in the window and by `deixis render --ui` offscreen.
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -20,6 +21,9 @@ struct UiState {
   // Extra panels from features (pointing, gestures): each is called inside the ImGui frame
   // and may open its own ImGui::Begin/End window.
   std::vector<std::function<void()>> extra_panels;
+  // Filled by draw_panels: screen rectangles (min x, min y, max x, max y) of the debug-layer
+  // checkboxes, so scripts and tests can click them.
+  std::array<glm::vec4, DebugDraw::kLayers> layer_checkbox_rects{};
 };
 
 // Draws the panels; edits scene.selected (through on_select when set) and scene.debug.enabled.

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <imgui.h>
+
 #include "deixis/render/renderer.hpp"
 #include "deixis/render/stage.hpp"
 #include "deixis/render/ui_panels.hpp"
@@ -122,6 +124,38 @@ TEST(Golden, UiPanels) {
   auto diff = compare_images(with, without, 20);
   ASSERT_TRUE(diff);
   EXPECT_GT(diff->differing, 2000u) << "the panel covers part of the frame";
+  expect_no_validation_messages(*renderer);
+}
+
+// Clicking a debug-layer checkbox in the UI (mouse events through ImGui, offscreen) turns the
+// layer off, and its lines leave the picture.
+TEST(Ui, ClickingALayerCheckboxHidesItsLines) {
+  auto renderer = make_renderer(true);
+  ASSERT_TRUE(renderer);
+  Scene scene = test_scene();
+  scene.debug.cone({0.8f, 1.0f, 0}, {1, 0, 0}, 0.6f, 0.3f, {1, 0, 1, 1});
+  UiState state;
+  const UiCallback panels = [&] { draw_panels(scene, state); };
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = ImVec2(-1, -1);
+  draw_and_read(*renderer, scene, &panels);  // lays the panel out
+  const RgbaImage before = draw_and_read(*renderer, scene, &panels);
+  const glm::vec4 rect = state.layer_checkbox_rects[size_t(DebugLayer::Cone)];
+  ASSERT_GT(rect.z, rect.x) << "the checkbox was not laid out";
+  const ImVec2 centre(0.5f * (rect.x + rect.z), 0.5f * (rect.y + rect.w));
+  ASSERT_TRUE(scene.debug.enabled[size_t(DebugLayer::Cone)]);
+  for (bool down : {false, true, false}) {  // hover, press, release
+    io.MousePos = centre;
+    io.MouseDown[0] = down;
+    draw_and_read(*renderer, scene, &panels);
+  }
+  io.MousePos = ImVec2(-1, -1);
+  EXPECT_FALSE(scene.debug.enabled[size_t(DebugLayer::Cone)]) << "the click did not toggle the layer";
+  EXPECT_TRUE(scene.debug.enabled[size_t(DebugLayer::Target)]) << "another layer changed";
+  const RgbaImage after = draw_and_read(*renderer, scene, &panels);
+  auto diff = compare_images(after, before, 20);
+  ASSERT_TRUE(diff);
+  EXPECT_GT(diff->differing, 50u) << "the cone's lines should be gone";
   expect_no_validation_messages(*renderer);
 }
 
