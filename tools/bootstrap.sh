@@ -12,7 +12,7 @@ PACKAGES=(
   libglfw3-dev libglm-dev libtinygltf-dev libstb-dev libimgui-dev libhidapi-dev libserialport-dev libmeshoptimizer-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libsqlite3-dev libeigen3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  xvfb xauth assimp-testmodels
+  xvfb xauth twm assimp-testmodels
 )
 
 install_missing_packages() {

@@ -126,6 +126,7 @@ Result<ViewerResult> run_viewer(const ViewerOptions& options, const ViewerHooks&
   const UiCallback panels = [&] { draw_panels(stage.scene, ui); };
 
   std::optional<glm::uvec2> resize;
+  std::optional<std::chrono::steady_clock::time_point> minimised_at;
   if (!options.resize_to.empty()) {
     auto size = parse_size(options.resize_to);
     if (!size) return size.error();
@@ -183,9 +184,20 @@ Result<ViewerResult> run_viewer(const ViewerOptions& options, const ViewerHooks&
     if (hooks.on_update) hooks.on_update(stage, ui.time_s);
     bool drawn = false;
     if (Status s = win.present(r, stage.scene, &panels, &drawn); !s) return s.error();
-    if (!drawn) glfwWaitEventsTimeout(0.05);  // minimised: do not spin
+    if (!drawn) {
+      glfwWaitEventsTimeout(0.05);  // minimised: do not spin
+      ++result.minimised_waits;
+    }
     if (drawn) ++result.frames_drawn;
     if (resize && result.frames_drawn == options.frames / 2 && drawn) win.set_size(resize->x, resize->y);
+    if (options.minimise && drawn && result.frames_drawn == std::max(options.frames / 3, 1)) {
+      win.minimise();
+      minimised_at = std::chrono::steady_clock::now();
+    }
+    if (minimised_at && std::chrono::steady_clock::now() - *minimised_at > std::chrono::seconds(1)) {
+      win.restore();
+      minimised_at.reset();
+    }
     if (options.frames > 0 && result.frames_drawn >= options.frames) break;
   }
   if (!options.screenshot.empty()) {

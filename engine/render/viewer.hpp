@@ -26,6 +26,7 @@ struct ViewerOptions {
   int frames = 0;             // stop after this many frames (0: until the window closes)
   std::string screenshot;     // write the last frame here (PNG)
   std::string resize_to;      // "WxH": resize the window halfway through `frames` (tests)
+  bool minimise = false;      // minimise after a third of `frames`, restore a second later (tests)
   std::string select;         // object selected at start
   // Without a display: frames written here (empty: a new folder under the temp directory).
   std::string offscreen_dir;
@@ -41,6 +42,7 @@ struct ViewerHooks {
 struct ViewerResult {
   bool windowed = false;
   int frames_drawn = 0;
+  int minimised_waits = 0;    // loop turns that skipped drawing because the window was minimised
   std::string frames_dir;     // offscreen fallback: where the frames went
   int selected = -1;
   ValidationCounts validation;

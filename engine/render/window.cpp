@@ -185,12 +185,17 @@ bool Window::should_close() const { return glfwWindowShouldClose(window_); }
 void Window::request_close() { glfwSetWindowShouldClose(window_, GLFW_TRUE); }
 void Window::poll() { glfwPollEvents(); }
 void Window::set_size(uint32_t width, uint32_t height) { glfwSetWindowSize(window_, int(width), int(height)); }
+void Window::minimise() { glfwIconifyWindow(window_); }
+void Window::restore() { glfwRestoreWindow(window_); }
+bool Window::minimised() const { return glfwGetWindowAttrib(window_, GLFW_ICONIFIED) == GLFW_TRUE; }
 
 Status Window::present(Renderer& renderer, const Scene& scene, const UiCallback* ui, bool* drawn) {
   if (drawn) *drawn = false;
   int fb_w = 0, fb_h = 0;
   glfwGetFramebufferSize(window_, &fb_w, &fb_h);
-  if (fb_w == 0 || fb_h == 0) return {};  // minimised
+  // Minimised: nothing to show (Windows reports a 0x0 framebuffer; X11 keeps the size but an
+  // unmapped window has nowhere to present).
+  if (fb_w == 0 || fb_h == 0 || minimised()) return {};
   // The previous frame must be done before its semaphores are reused.
   if (Status s = renderer.wait(); !s) return s;
   VkDevice device = renderer.gpu().device();

@@ -44,6 +44,10 @@ class Window {
   void poll();
   // Resizes the window (framebuffer follows once the window system agrees).
   void set_size(uint32_t width, uint32_t height);
+  void minimise();
+  void restore();
+  // Minimised (iconified): present() skips drawing. On X11 the framebuffer keeps its size.
+  bool minimised() const;
   // Draws and presents one frame; returns without drawing while minimised. `drawn` (optional)
   // tells whether a frame was presented.
   Status present(Renderer& renderer, const Scene& scene, const UiCallback* ui, bool* drawn = nullptr);

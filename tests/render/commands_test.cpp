@@ -1,6 +1,8 @@
 // The render, run and bench render commands, run as a user would (the deixis binary).
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -89,6 +91,28 @@ TEST(RunCommand, WindowUnderXvfbDrawsResizesAndCloses) {
   EXPECT_EQ(image->width, 400u) << "the swapchain and target followed the resize";
   EXPECT_EQ(image->height, 300u);
   EXPECT_GT(non_uniform_fraction(*image), 0.3) << "not blank";
+}
+
+// Minimise and restore under a window manager (twm: without one, X11 cannot iconify): while
+// minimised the viewer skips drawing and waits instead of spinning, then carries on.
+TEST(RunCommand, WindowSurvivesMinimiseAndRestore) {
+  if (run_command("command -v xvfb-run").exit_code != 0) GTEST_SKIP() << "xvfb-run not installed";
+  if (run_command("command -v twm").exit_code != 0) GTEST_SKIP() << "twm not installed (tools/bootstrap.sh installs it)";
+  // twm's default asks the user to place each new window, which would leave ours unmapped.
+  const fs::path twmrc = temp_path("twmrc");
+  std::ofstream(twmrc) << "RandomPlacement\nNoTitle\n";
+  const fs::path shot = temp_path("minimised.png");
+  fs::remove(shot);
+  auto result = run_command("timeout 120 xvfb-run -a -s '-screen 0 1024x768x24' sh -c 'twm -f " + twmrc.string() +
+                            " >/dev/null 2>&1 & sleep 1; " + deixis_binary() +
+                            " run --size 320x240 --frames 12 --minimise --validation --no-vsync --screenshot " + shot.string() +
+                            "'");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("minimised for"), std::string::npos) << "the window never reported itself minimised\n"
+                                                                     << result.output;
+  auto image = read_png(shot.string());
+  ASSERT_TRUE(image) << image.error().message;
+  EXPECT_GT(non_uniform_fraction(*image), 0.3) << "not blank after restoring";
 }
 
 }  // namespace

@@ -65,6 +65,8 @@ struct RunJob {
     if (!result) return fail(result.error().message);
 #endif
     if (!result->windowed) std::fprintf(stderr, "deixis: wrote %d frames to %s\n", result->frames_drawn, result->frames_dir.c_str());
+    if (result->minimised_waits > 0)
+      std::fprintf(stderr, "deixis: the window was minimised for %d waits\n", result->minimised_waits);
     if (result->validation.errors + result->validation.warnings > 0)
       return fail(fmt::format("vulkan validation reported {} errors and {} warnings", result->validation.errors,
                               result->validation.warnings));
@@ -86,6 +88,7 @@ void setup(CLI::App& root, AppContext& context) {
   command->add_option("--frames", job->viewer.frames, "Stop after N frames (0: run until closed)");
   command->add_option("--screenshot", job->viewer.screenshot, "Write the last frame to this PNG");
   command->add_option("--resize", job->viewer.resize_to, "Resize the window to WxH halfway through --frames");
+  command->add_flag("--minimise", job->viewer.minimise, "Minimise the window after a third of --frames, restore it a second later");
   command->add_option("--select", job->viewer.select, "Object selected at start");
   command->add_option("--frames-dir", job->viewer.offscreen_dir, "Without a display: folder for the frames");
   command->add_option("--gpu", job->gpu, "Use the Vulkan device whose name contains this (also DEIXIS_GPU)");
