@@ -21,13 +21,19 @@ namespace fs = std::filesystem;
 
 constexpr uint32_t kWidth = 320, kHeight = 240;
 
-std::unique_ptr<Renderer> make_renderer(bool ui = false) {
+RendererOptions test_options(bool ui = false) {
   RendererOptions options;
   options.width = kWidth;
   options.height = kHeight;
   options.gpu.validation = true;
   options.ui = ui;
   options.shader_dir = DEIXIS_SHADER_DIR;
+  return options;
+}
+
+std::unique_ptr<Renderer> make_renderer(bool ui = false, const RendererOptions& base = test_options()) {
+  RendererOptions options = base;
+  options.ui = ui;
   auto renderer = Renderer::create(options);
   EXPECT_TRUE(renderer) << (renderer ? "" : renderer.error().message);
   if (!renderer) return nullptr;
@@ -258,20 +264,15 @@ TEST(Renderer, LevelsOfDetailDrawFewerTrianglesForTheSamePicture) {
   RgbaImage images[2];
   uint64_t triangles[2] = {0, 0}, shadow_triangles[2] = {0, 0};
   for (int lod = 0; lod < 2; ++lod) {
-    RendererOptions options;
-    options.width = kWidth;
-    options.height = kHeight;
-    options.gpu.validation = true;
-    options.ui = false;
-    options.shader_dir = DEIXIS_SHADER_DIR;
+    RendererOptions options = test_options();
     options.lod_pixel_error = lod ? 0.5f : 0.0f;
-    auto renderer = Renderer::create(options);
-    ASSERT_TRUE(renderer) << renderer.error().message;
-    Stage stage = load(**renderer, kScenario, kTrainer);
-    images[lod] = draw_and_read(**renderer, stage.scene);
-    triangles[lod] = (*renderer)->last_frame_stats().triangles;
-    shadow_triangles[lod] = (*renderer)->last_frame_stats().shadow_triangles;
-    expect_no_validation_messages(**renderer);
+    auto renderer = make_renderer(false, options);
+    ASSERT_TRUE(renderer);
+    Stage stage = load(*renderer, kScenario, kTrainer);
+    images[lod] = draw_and_read(*renderer, stage.scene);
+    triangles[lod] = renderer->last_frame_stats().triangles;
+    shadow_triangles[lod] = renderer->last_frame_stats().shadow_triangles;
+    expect_no_validation_messages(*renderer);
   }
   EXPECT_LT(triangles[1], triangles[0] * 3 / 4);
   EXPECT_LT(shadow_triangles[1], shadow_triangles[0] * 3 / 4);
