@@ -25,7 +25,6 @@ layout(set = 0, binding = 0) uniform Frame {
 layout(push_constant) uniform Draw {
   mat4 model;
   vec4 color;
-  ivec4 info;  // reserved
 } draw;
 
 bool has(int bit) { return (kVariant & bit) != 0; }

@@ -45,7 +45,6 @@ float max_scale(const glm::mat4& m) {
   return std::max({glm::length(glm::vec3(m[0])), glm::length(glm::vec3(m[1])), glm::length(glm::vec3(m[2])), 1e-6f});
 }
 constexpr VkBufferUsageFlags kStreamUsage = VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-constexpr VkBufferUsageFlags kSkinnedUsage = kStreamUsage;
 
 enum class PipelineKind { Mesh, Shadow, Lines };
 struct PipelineSpec {
@@ -69,7 +68,6 @@ struct FrameUniforms {
 struct DrawConstants {
   glm::mat4 model;
   glm::vec4 color;
-  glm::ivec4 info;
 };
 
 struct GpuModel {
@@ -518,7 +516,7 @@ Status Renderer::Impl::create_resources() {
     slot.uniforms = *uniform_buffer;
     if (Status s = ensure_capacity(slot.joints, 256 * sizeof(glm::mat4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT); !s) return s;
     if (Status s = ensure_capacity(slot.lines, 4096 * sizeof(LineVertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT); !s) return s;
-    if (Status s = ensure_capacity(slot.skinned, 1024 * sizeof(PositionNormal), kSkinnedUsage); !s) return s;
+    if (Status s = ensure_capacity(slot.skinned, 1024 * sizeof(PositionNormal), kStreamUsage); !s) return s;
     VkDescriptorSetAllocateInfo allocate{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     allocate.descriptorPool = pool;
     allocate.descriptorSetCount = 1;
@@ -1012,7 +1010,7 @@ void Renderer::Impl::record_shape(VkCommandBuffer cmd, Shape shape, const glm::m
                                   uint32_t variant, bool shadow_pass) {
   bind(cmd, shadow_pass ? shadow_pipelines[0] : mesh_pipeline(variant));
   const DrawRange& range = shape_ranges[size_t(shape)];
-  DrawConstants constants{transform, color, glm::ivec4(0)};
+  DrawConstants constants{transform, color};
   vkCmdPushConstants(cmd, mesh_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(constants), &constants);
   vkCmdDrawIndexed(cmd, range.index_count, 1, range.first_index, range.vertex_offset, 0);
   count_draw(range.index_count, shadow_pass);
@@ -1075,7 +1073,7 @@ Status Renderer::draw(const Scene& scene, const UiCallback* ui, const FrameHooks
   if (Status s = r.ensure_capacity(slot.joints, std::max<size_t>(skin_matrices.size(), 1) * sizeof(glm::mat4),
                                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT); !s)
     return s;
-  if (Status s = r.ensure_capacity(slot.skinned, std::max<size_t>(skinned_vertices, 1) * sizeof(PositionNormal), kSkinnedUsage); !s)
+  if (Status s = r.ensure_capacity(slot.skinned, std::max<size_t>(skinned_vertices, 1) * sizeof(PositionNormal), kStreamUsage); !s)
     return s;
   if (!skin_matrices.empty()) std::memcpy(slot.joints.mapped, skin_matrices.data(), skin_matrices.size() * sizeof(glm::mat4));
 
