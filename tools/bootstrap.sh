@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
-  libglfw3-dev libglm-dev libtinygltf-dev libstb-dev libimgui-dev libhidapi-dev libserialport-dev libmeshoptimizer-dev
+  libglfw3-dev libglm-dev libtinygltf-dev libstb-dev libimgui-dev libhidapi-dev libserialport-dev libmeshoptimizer-dev libfreetype-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libsqlite3-dev libeigen3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth twm assimp-testmodels

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 
 #include <filesystem>
 
@@ -101,15 +102,21 @@ TEST(RunCommand, WindowSurvivesMinimiseAndRestore) {
   // twm's default asks the user to place each new window, which would leave ours unmapped.
   const fs::path twmrc = temp_path("twmrc");
   std::ofstream(twmrc) << "RandomPlacement\nNoTitle\n";
+  const fs::path twm_log = temp_path("twm.log");
+  fs::remove(twm_log);
   const fs::path shot = temp_path("minimised.png");
   fs::remove(shot);
-  auto result = run_command("timeout 120 xvfb-run -a -s '-screen 0 1024x768x24' sh -c 'twm -f " + twmrc.string() +
-                            " >/dev/null 2>&1 & sleep 1; " + deixis_binary() +
+  // LC_ALL=C: in a UTF-8 locale twm asks for a font set that needs X font packages ("unable to
+  // open fontset"); in the C locale it falls back to "fixed", which Xvfb has built in.
+  auto result = run_command("timeout 120 xvfb-run -a -s '-screen 0 1024x768x24' sh -c 'LC_ALL=C twm -f " + twmrc.string() +
+                            " >" + twm_log.string() + " 2>&1 & sleep 1; " + deixis_binary() +
                             " run --size 320x240 --frames 12 --minimise --validation --no-vsync --screenshot " + shot.string() +
                             "'");
-  ASSERT_EQ(result.exit_code, 0) << result.output;
+  std::string twm_output;
+  if (std::ifstream in{twm_log}) twm_output.assign(std::istreambuf_iterator<char>(in), {});
+  ASSERT_EQ(result.exit_code, 0) << result.output << "\ntwm: " << twm_output;
   EXPECT_NE(result.output.find("minimised for"), std::string::npos) << "the window never reported itself minimised\n"
-                                                                     << result.output;
+                                                                     << result.output << "\ntwm: " << twm_output;
   auto image = read_png(shot.string());
   ASSERT_TRUE(image) << image.error().message;
   EXPECT_GT(non_uniform_fraction(*image), 0.3) << "not blank after restoring";
