@@ -7,7 +7,7 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/plugins/inverse_blending/CMakeLists.txt AND TARG
 endif()
 target_compile_definitions(deixis PRIVATE DEIXIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                           DEIXIS_VERSION="${PROJECT_VERSION}")
-target_link_libraries(deixis PRIVATE deixis_core deixis_anim deixis_asset deixis_plugin_host
+target_link_libraries(deixis PRIVATE deixis_core deixis_anim deixis_asset deixis_plugin_host deixis_device
                                      CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 foreach(optional_lib deixis_gesture deixis_render)
   if(TARGET ${optional_lib})

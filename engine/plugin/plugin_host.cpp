@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
@@ -24,8 +25,30 @@ constexpr size_t kErrorCapacity = 512;
 // The smallest struct sizes (in bytes) the host accepts from a plugin of ABI version 1: up to
 // the end of the last field the host reads. Newer plugins may hand in bigger structs.
 constexpr size_t kMinPluginInfoSize = offsetof(dx_plugin_info, device) + sizeof(void*);
-constexpr size_t kMinDeviceApiSize = offsetof(dx_device_api, read) + sizeof(void*);
+constexpr size_t kMinDeviceApiSize = DX_DEVICE_API_V1_SIZE;
 constexpr size_t kMinOperationDescSize = offsetof(dx_operation_desc, user_data) + sizeof(void*);
+
+// The v1 layouts plugins of ABI 1 were built against; a change here breaks them.
+static_assert(sizeof(dx_sample_v1) == 160 && DX_CHANNEL_INFO_V1_SIZE == 148 && DX_DEVICE_API_V1_SIZE == 56);
+static_assert(offsetof(dx_sample, data) == offsetof(dx_sample_v1, data) && sizeof(dx_sample) == 184);
+
+// Whether a plugin-filled dx_device_api is big enough to hold `field` (v2 functions).
+#define DX_API_HAS(api, field) \
+  ((api)->struct_size >= offsetof(dx_device_api, field) + sizeof((api)->field) && (api)->field != nullptr)
+
+// Runs a plugin call; a C++ exception escaping the plugin becomes `false` instead of
+// terminating the host (plugins must not throw, but a bad one must not take the app down).
+template <class F>
+bool guarded(F&& call) noexcept {
+  try {
+    call();
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
+}  // namespace
 
 const char* result_name(dx_result result) {
   switch (result) {
@@ -37,9 +60,13 @@ const char* result_name(dx_result result) {
     case DX_ALREADY_EXISTS: return "DX_ALREADY_EXISTS";
     case DX_BUFFER_TOO_SMALL: return "DX_BUFFER_TOO_SMALL";
     case DX_DEVICE_LOST: return "DX_DEVICE_LOST";
+    case DX_NOT_SUPPORTED: return "DX_NOT_SUPPORTED";
+    case DX_CHANNELS_CHANGED: return "DX_CHANNELS_CHANGED";
   }
   return "unknown result";
 }
+
+namespace {
 
 // A plugin's message, or the result code when it wrote none.
 std::string reason_or_code(const char* error, dx_result result) {
@@ -99,6 +126,7 @@ struct LoadedPlugin {
   dx_plugin_info info{};
   void* state = nullptr;
   bool initialized = false;
+  int open_devices = 0;  // Devices opened and not yet closed: reload is refused meanwhile
   std::unique_ptr<PluginHost::Context> context;
 
   LoadedPlugin() = default;
@@ -361,6 +389,10 @@ const PluginRecord& PluginHost::load(const std::string& path_in) {
         !api->read) {
       return fail(record, "device API has a null function");
     }
+    if (info.abi_version >= 2 && api->struct_size < sizeof(dx_device_api)) {
+      return fail(record, fmt::format("dx_device_api struct_size {} is smaller than {} (ABI 2)",
+                                      api->struct_size, sizeof(dx_device_api)));
+    }
   }
   if (auto other = loaded_.find(record.name); other != loaded_.end()) {
     return fail(record, fmt::format("plugin name '{}' is already loaded from {}", record.name,
@@ -393,8 +425,27 @@ const PluginRecord& PluginHost::load(const std::string& path_in) {
   }
   record.status = PluginStatus::Ok;
   record.reason.clear();
+  if (info.kind == DX_PLUGIN_KIND_DEVICE) record.config_keys = read_config_keys(*plugin);
   loaded_.emplace(record.name, std::move(plugin));
   return record;
+}
+
+std::vector<PluginRecord::ConfigKey> PluginHost::read_config_keys(const LoadedPlugin& plugin) {
+  std::vector<PluginRecord::ConfigKey> keys;
+  const dx_device_api* api = plugin.info.device;
+  if (!DX_API_HAS(api, config_key_count) || !DX_API_HAS(api, config_key)) return keys;
+  auto text = [](const char* s) { return std::string(s != nullptr ? s : ""); };
+  const bool ok = guarded([&] {
+    const uint32_t count = std::min<uint32_t>(api->config_key_count(plugin.state), 256);
+    for (uint32_t i = 0; i < count; ++i) {
+      dx_config_key key{};
+      key.struct_size = sizeof(key);
+      if (api->config_key(plugin.state, i, &key) != DX_OK || key.name == nullptr) continue;
+      keys.push_back({key.name, text(key.type), text(key.default_value), text(key.description)});
+    }
+  });
+  if (!ok) spdlog::warn("plugin '{}': config_key threw an exception", plugin.context->plugin_name);
+  return keys;
 }
 
 Status PluginHost::unload(std::string_view name) {
@@ -412,6 +463,10 @@ Status PluginHost::unload(std::string_view name) {
 Status PluginHost::reload(std::string_view name) {
   auto it = loaded_.find(name);
   if (it == loaded_.end()) return make_error("plugin '{}': not loaded", name);
+  if (const int open = it->second->open_devices; open > 0) {
+    return make_error("plugin '{}': cannot reload while {} device{} of it {} open (close {} first)", name, open,
+                      open == 1 ? "" : "s", open == 1 ? "is" : "are", open == 1 ? "it" : "them");
+  }
   const std::string path = it->second->context->path;
   if (Status status = unload(name); !status) return status;
   const PluginRecord& record = load(path);
@@ -458,7 +513,14 @@ Status PluginHost::invoke(std::string_view name, const void* args, void* results
   return Status::Ok();
 }
 
-Result<Device> PluginHost::open_device(std::string_view plugin_name, const std::string& config) {
+int PluginHost::open_device_count(std::string_view name) const {
+  auto it = loaded_.find(name);
+  return it == loaded_.end() ? 0 : it->second->open_devices;
+}
+
+Result<Device> PluginHost::open_device(std::string_view plugin_name, const std::string& config,
+                                       bool* config_error) {
+  if (config_error) *config_error = false;
   auto it = loaded_.find(plugin_name);
   if (it == loaded_.end()) return make_error("device plugin '{}': not loaded", plugin_name);
   const std::shared_ptr<LoadedPlugin>& plugin = it->second;
@@ -467,9 +529,12 @@ Result<Device> PluginHost::open_device(std::string_view plugin_name, const std::
   }
   char error[kErrorCapacity] = {0};
   dx_device handle = nullptr;
-  const dx_result result =
-      plugin->info.device->open(plugin->state, config.c_str(), &handle, error, sizeof(error) - 1);
+  dx_result result = DX_ERROR;
+  if (!guarded([&] { result = plugin->info.device->open(plugin->state, config.c_str(), &handle, error, sizeof(error) - 1); })) {
+    return make_error("device plugin '{}' (config \"{}\"): open threw an exception", plugin_name, config);
+  }
   if (result != DX_OK || handle == nullptr) {
+    if (config_error) *config_error = result == DX_INVALID_ARGUMENT;
     return make_error("device plugin '{}' (config \"{}\"): {}", plugin_name, config,
                       reason_or_code(error, result == DX_OK ? DX_ERROR : result));
   }
@@ -478,7 +543,21 @@ Result<Device> PluginHost::open_device(std::string_view plugin_name, const std::
   device.api_ = plugin->info.device;
   device.handle_ = handle;
   device.plugin_name_ = std::string(plugin_name);
+  device.abi_ = plugin->info.abi_version;
+  ++plugin->open_devices;
+  device.refresh_channels();
+  device.channel_generation_ = 0;  // the list at open is generation 0
   return device;
+}
+
+int PluginHost::device_present(std::string_view plugin_name, const std::string& config) const {
+  auto it = loaded_.find(plugin_name);
+  if (it == loaded_.end() || it->second->info.kind != DX_PLUGIN_KIND_DEVICE) return -1;
+  const LoadedPlugin& plugin = *it->second;
+  if (!DX_API_HAS(plugin.info.device, present)) return -1;
+  int32_t present = -1;
+  if (!guarded([&] { present = plugin.info.device->present(plugin.state, config.c_str()); })) return -1;
+  return present < 0 ? -1 : (present > 0 ? 1 : 0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -492,6 +571,12 @@ Device& Device::operator=(Device&& other) noexcept {
     api_ = other.api_;
     handle_ = other.handle_;
     plugin_name_ = std::move(other.plugin_name_);
+    abi_ = other.abi_;
+    channels_ = std::move(other.channels_);
+    channel_generation_ = other.channel_generation_;
+    v1_buffer_ = std::move(other.v1_buffer_);
+    v1_sequence_ = other.v1_sequence_;
+    v1_last_timestamp_ = other.v1_last_timestamp_;
     other.api_ = nullptr;
     other.handle_ = nullptr;
   }
@@ -501,9 +586,15 @@ Device& Device::operator=(Device&& other) noexcept {
 Device::~Device() { close(); }
 
 void Device::close() {
-  if (handle_ != nullptr) api_->close(handle_);
+  if (handle_ != nullptr) {
+    if (!guarded([&] { api_->close(handle_); })) {
+      spdlog::warn("device '{}': close threw an exception", plugin_name_);
+    }
+    --plugin_->open_devices;
+  }
   handle_ = nullptr;
   api_ = nullptr;
+  channels_.clear();
   plugin_.reset();  // may unload the library when the host already let go of it
 }
 
@@ -513,49 +604,239 @@ dx_device_status Device::status(std::string* reason) const {
     return DX_DEVICE_CLOSED;
   }
   char text[kErrorCapacity] = {0};
-  const dx_device_status status = api_->status(handle_, text, sizeof(text) - 1);
+  dx_device_status status = DX_DEVICE_FAILED;
+  if (!guarded([&] { status = api_->status(handle_, text, sizeof(text) - 1); })) {
+    if (reason) *reason = "status threw an exception";
+    return DX_DEVICE_FAILED;
+  }
   if (reason) *reason = std::string(text, strnlen(text, sizeof(text)));
   return status;
 }
 
-uint32_t Device::channel_count() const { return handle_ ? api_->channel_count(handle_) : 0; }
+uint32_t Device::channel_count() const {
+  uint32_t count = 0;
+  if (handle_ != nullptr && !guarded([&] { count = api_->channel_count(handle_); })) return 0;
+  return std::min<uint32_t>(count, 4096);  // a garbage count must not make us loop for ever
+}
 
 Result<dx_channel_info> Device::channel_info(uint32_t index) const {
   if (handle_ == nullptr) return make_error("device '{}': not open", plugin_name_);
-  dx_channel_info info{};
+  dx_channel_info info{};  // zeroed: an ABI 1 plugin fills only the first 148 bytes
   info.struct_size = sizeof(info);
-  const dx_result result = api_->channel_info(handle_, index, &info);
+  dx_result result = DX_ERROR;
+  if (!guarded([&] { result = api_->channel_info(handle_, index, &info); })) {
+    return make_error("device '{}' channel {}: channel_info threw an exception", plugin_name_, index);
+  }
   if (result != DX_OK) {
     return make_error("device '{}' channel {}: {}", plugin_name_, index, result_name(result));
   }
+  if (info.struct_size < DX_CHANNEL_INFO_V1_SIZE) {
+    return make_error("device '{}' channel {}: dx_channel_info struct_size {} is smaller than {}", plugin_name_,
+                      index, info.struct_size, DX_CHANNEL_INFO_V1_SIZE);
+  }
+  if (info.struct_size < sizeof(dx_channel_info)) std::memset(info.units, 0, sizeof(info.units));
   info.name[DX_NAME_CAPACITY - 1] = '\0';
   info.frame[DX_NAME_CAPACITY - 1] = '\0';
+  info.units[DX_UNITS_CAPACITY - 1] = '\0';
   return info;
 }
 
-std::vector<dx_channel_info> Device::channels() const {
+void Device::refresh_channels() {
   std::vector<dx_channel_info> channels;
   const uint32_t count = channel_count();
   for (uint32_t i = 0; i < count; ++i) {
-    if (auto info = channel_info(i)) channels.push_back(*info);
+    auto info = channel_info(i);
+    if (!info) {
+      spdlog::warn("{}", info.error().message);
+      continue;
+    }
+    info->index = i;  // samples name channels by position; keep the two the same
+    channels.push_back(*info);
   }
-  return channels;
+  const bool same = channels.size() == channels_.size() &&
+                    std::equal(channels.begin(), channels.end(), channels_.begin(), [](const auto& a, const auto& b) {
+                      return std::memcmp(&a, &b, sizeof(a)) == 0;
+                    });
+  if (!same) ++channel_generation_;
+  channels_ = std::move(channels);
+}
+
+namespace {
+
+bool is_vector_channel(dx_channel_type type) {
+  return type == DX_CHANNEL_ACCELEROMETER || type == DX_CHANNEL_GYROSCOPE || type == DX_CHANNEL_MAGNETOMETER;
+}
+
+bool all_finite(const float* values, size_t count) {
+  for (size_t i = 0; i < count; ++i) {
+    if (!std::isfinite(values[i])) return false;
+  }
+  return true;
+}
+
+// Why one sample does not fit the channel list, or "" when it does.
+std::string sample_problem(const dx_sample& sample, const std::vector<dx_channel_info>& channels) {
+  if (sample.channel >= channels.size()) {
+    return fmt::format("channel {} out of range (the device has {} channel{})", sample.channel, channels.size(),
+                       channels.size() == 1 ? "" : "s");
+  }
+  const dx_channel_info& channel = channels[sample.channel];
+  if (sample.type != channel.type) {
+    return fmt::format("type {} on channel {} '{}' of type {}", static_cast<int>(sample.type), sample.channel,
+                       channel.name, to_string(channel.type));
+  }
+  const dx_sample_data& data = sample.data;
+  switch (sample.type) {
+    case DX_CHANNEL_ORIENTATION:
+      if (!all_finite(data.orientation, 4)) return fmt::format("non-finite quaternion on channel {}", sample.channel);
+      break;
+    case DX_CHANNEL_ANALOG:
+      if (data.analog.count > DX_ANALOG_CAPACITY || data.analog.count != channel.analog_count) {
+        return fmt::format("{} analog values on channel {} '{}', which has {}", data.analog.count, sample.channel,
+                           channel.name, channel.analog_count);
+      }
+      if (!all_finite(data.analog.values, data.analog.count)) {
+        return fmt::format("non-finite analog value on channel {}", sample.channel);
+      }
+      break;
+    case DX_CHANNEL_BUTTON: break;
+    default:
+      if (!is_vector_channel(sample.type)) return fmt::format("unknown channel type {}", static_cast<int>(sample.type));
+      if (!all_finite(data.vector, 3)) return fmt::format("non-finite vector on channel {}", sample.channel);
+  }
+  const bool quality_ok = sample.quality == DX_QUALITY_UNKNOWN || (sample.quality >= 0.0f && sample.quality <= 1.0f);
+  if (!quality_ok) return fmt::format("quality {} outside 0..1", sample.quality);
+  return "";
+}
+
+}  // namespace
+
+bool Device::validate(std::span<const dx_sample> samples, std::string& reason) const {
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (abi_ >= 2 && samples[i].struct_size < sizeof(dx_sample)) {
+      reason = fmt::format("sample {}: struct_size {} is smaller than {}", i, samples[i].struct_size, sizeof(dx_sample));
+      return false;
+    }
+    if (std::string problem = sample_problem(samples[i], channels_); !problem.empty()) {
+      reason = fmt::format("sample {}: {}", i, problem);
+      return false;
+    }
+  }
+  return true;
+}
+
+// ABI 1 plugins write dx_sample_v1 arrays (another stride); read into a v1 buffer, then
+// widen. Frames are recovered from timestamps: a v1 rig stamps one frame's channels alike.
+dx_result Device::read_v1(std::span<dx_sample> out, uint32_t capacity, uint32_t& count, uint32_t timeout_ms) {
+  if (v1_buffer_.size() < capacity) v1_buffer_.resize(capacity);
+  v1_buffer_[0].struct_size = sizeof(dx_sample_v1);
+  const dx_result result =
+      api_->read(handle_, reinterpret_cast<dx_sample*>(v1_buffer_.data()), capacity, &count, timeout_ms);
+  for (uint32_t i = 0; i < std::min(count, capacity); ++i) {
+    const dx_sample_v1& in = v1_buffer_[i];
+    dx_sample& sample = out[i];
+    sample.struct_size = sizeof(dx_sample);
+    sample.channel = in.channel;
+    sample.type = in.type;
+    sample.timestamp_ns = in.timestamp_ns;
+    sample.data = in.data;
+    if (in.timestamp_ns != v1_last_timestamp_ && v1_last_timestamp_ != UINT64_MAX) ++v1_sequence_;
+    v1_last_timestamp_ = in.timestamp_ns;
+    sample.sequence = v1_sequence_;
+    sample.device_time_ns = 0;
+    sample.flags = 0;
+    sample.quality = DX_QUALITY_UNKNOWN;
+  }
+  return result;
+}
+
+ReadReport Device::read_batch(std::span<dx_sample> out, uint32_t timeout_ms) {
+  ReadReport report;
+  if (handle_ == nullptr) {
+    report.outcome = ReadReport::Failed;
+    report.code = DX_ERROR;
+    report.reason = "not open";
+    return report;
+  }
+  if (out.empty()) return report;
+  const uint32_t capacity = static_cast<uint32_t>(std::min<size_t>(out.size(), UINT32_MAX));
+  uint32_t count = 0;
+  dx_result result = DX_ERROR;
+  const bool returned = guarded([&] {
+    if (abi_ >= 2) {
+      out[0].struct_size = sizeof(dx_sample);  // tells the plugin the element size of the array
+      result = api_->read(handle_, out.data(), capacity, &count, timeout_ms);
+    } else {
+      result = read_v1(out, capacity, count, timeout_ms);
+    }
+  });
+  if (!returned) {
+    report.outcome = ReadReport::Failed;
+    report.code = DX_ERROR;
+    report.reason = "read threw an exception";
+    return report;
+  }
+  if (result == DX_CHANNELS_CHANGED && abi_ >= 2) {
+    refresh_channels();
+    report.channels_changed = true;
+    result = DX_OK;
+  }
+  if (result != DX_OK) {
+    std::string reason;
+    status(&reason);
+    report.outcome = ReadReport::Failed;
+    report.code = result;
+    report.reason = fmt::format("read failed ({}){}{}", result_name(result), reason.empty() ? "" : ": ", reason);
+    return report;
+  }
+  if (count > capacity) {
+    report.outcome = ReadReport::Rejected;
+    report.reason = fmt::format("read returned {} samples into a buffer of {}", count, capacity);
+    return report;
+  }
+  if (!validate(out.first(count), report.reason)) {
+    report.outcome = ReadReport::Rejected;
+    return report;
+  }
+  report.count = count;
+  return report;
 }
 
 Result<uint32_t> Device::read(std::span<dx_sample> out, uint32_t timeout_ms) {
   if (handle_ == nullptr) return make_error("device '{}': not open", plugin_name_);
-  if (out.empty()) return 0u;
-  out[0].struct_size = sizeof(dx_sample);  // tells the plugin the element size of the array
-  uint32_t count = 0;
-  const uint32_t capacity = static_cast<uint32_t>(std::min<size_t>(out.size(), UINT32_MAX));
-  const dx_result result = api_->read(handle_, out.data(), capacity, &count, timeout_ms);
-  if (result != DX_OK) {
-    std::string reason;
-    status(&reason);
-    return make_error("device '{}': read failed ({}){}{}", plugin_name_, result_name(result),
-                      reason.empty() ? "" : ": ", reason);
+  ReadReport report = read_batch(out, timeout_ms);
+  if (report.outcome != ReadReport::Ok) return make_error("device '{}': {}", plugin_name_, report.reason);
+  return report.count;
+}
+
+CommandReply Device::command(std::string_view name, std::string_view args) {
+  CommandReply reply;
+  if (handle_ == nullptr) return {DX_ERROR, fmt::format("device '{}': not open", plugin_name_)};
+  if (abi_ < 2 || !DX_API_HAS(api_, command)) {
+    return {DX_NOT_SUPPORTED, fmt::format("device plugin '{}' takes no commands (ABI {})", plugin_name_, abi_)};
   }
-  return std::min(count, capacity);
+  char text[kErrorCapacity] = {0};
+  const std::string name_text(name), args_text(args);
+  if (!guarded([&] { reply.result = api_->command(handle_, name_text.c_str(), args_text.c_str(), text, sizeof(text) - 1); })) {
+    return {DX_ERROR, fmt::format("command '{}' threw an exception", name_text)};
+  }
+  reply.reply = std::string(text, strnlen(text, sizeof(text)));
+  if (reply.result == DX_NOT_SUPPORTED && reply.reply.empty()) {
+    reply.reply = fmt::format("command '{}' not supported by '{}'", name_text, plugin_name_);
+  }
+  return reply;
+}
+
+const char* to_string(dx_channel_type type) {
+  switch (type) {
+    case DX_CHANNEL_ORIENTATION: return "orientation";
+    case DX_CHANNEL_ANALOG: return "analog";
+    case DX_CHANNEL_BUTTON: return "button";
+    case DX_CHANNEL_ACCELEROMETER: return "accelerometer";
+    case DX_CHANNEL_GYROSCOPE: return "gyroscope";
+    case DX_CHANNEL_MAGNETOMETER: return "magnetometer";
+  }
+  return "unknown";
 }
 
 }  // namespace dx

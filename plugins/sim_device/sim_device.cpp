@@ -2,22 +2,25 @@
 //
 // Channels: 0..4 orientation (spine, head, right_upper_arm, right_forearm, right_hand; unit
 // quaternions in the "y_up" frame), 5 analog "glove" (15 flexion values in [0, 1]), 6 button
-// "buttons" (code 1 pressed once a second, released half a second later).
+// "buttons" (code 1 pressed once a second, released half a second later); with imu=1 also
+// 7 accelerometer, 8 gyroscope, 9 magnetometer (raw vectors of the right hand sensor); with
+// nunchuk_after=N a last analog channel "nunchuk" (stick x, y) appears after N frames, and
+// that read returns DX_CHANNELS_CHANGED.
 //
-// Config string, space-separated key=value:
-//   rate=120        sample frames per second (1..1000)
-//   seed=1          varies the synthetic motion
-//   clock=monotonic timestamps from CLOCK_MONOTONIC; frames become due as time passes
-//   clock=virtual   every read delivers the next `frames` frames, timestamps 0, 1/rate, ...
-//                   (deterministic, for tests and headless runs)
-//   frames=1        frames per read in virtual mode (1..64)
-//   fail_after=N    simulate an unplug after N frames (read returns DX_DEVICE_LOST)
+// ABI 2: every sample carries its frame number as `sequence`, a device clock in
+// `device_time_ns` (frame time plus a fixed offset, as a sensor's own counter would), quality 1.
+// Commands: "tare" (the current orientations become identity), "set_rate" "HZ"; others give
+// DX_NOT_SUPPORTED. The config keys are in kKeys below (also listed by `deixis devices`):
+//   rate=120 seed=1 clock=monotonic|virtual frames=1 fail_after=N imu=0 nunchuk_after=N
+//   present_file=PATH (the "hardware" is plugged in while PATH exists: open fails without it,
+//   a streaming device goes silent when it disappears, present() reports it)
 //
 // Like the serial drivers it stands in for, a device goes reset -> sync -> streaming: the first
 // read performs the reset, the second the sync, and only then are samples delivered. status()
 // reports each state with a reason.
 #include <deixis/plugin.h>
 
+#include <sys/stat.h>
 #include <time.h>
 
 #include <algorithm>
@@ -34,9 +37,12 @@ namespace {
 constexpr uint32_t kOrientationChannels = 5;
 constexpr uint32_t kGloveChannel = 5;
 constexpr uint32_t kButtonChannel = 6;
-constexpr uint32_t kChannelCount = 7;
+constexpr uint32_t kBaseChannelCount = 7;
+constexpr uint32_t kImuChannels = 3;  // accelerometer, gyroscope, magnetometer
 constexpr uint32_t kGloveValues = 15;
+constexpr uint32_t kNunchukValues = 2;
 constexpr size_t kMaxQueuedSamples = 8192;  // about 1 s at 1 kHz: older samples are dropped
+constexpr uint64_t kDeviceClockOffsetNs = 5000000000ull;  // the sensor's counter started earlier
 constexpr const char* kOrientationNames[kOrientationChannels] = {
     "spine", "head", "right_upper_arm", "right_forearm", "right_hand"};
 
@@ -52,17 +58,29 @@ struct Config {
   uint64_t seed = 1;
   bool virtual_clock = false;
   uint32_t frames_per_read = 1;
-  uint64_t fail_after = 0;  // 0: never
+  uint64_t fail_after = 0;     // 0: never
+  bool imu = false;
+  uint64_t nunchuk_after = 0;  // 0: never
+  std::string present_file;    // "": always present
+};
+
+struct Quat {
+  double x = 0, y = 0, z = 0, w = 1;
 };
 
 struct SimDevice {
   Config config;
   PluginState* plugin = nullptr;
   Phase phase = Phase::Reset;
-  uint64_t start_ns = 0;       // time of frame 0
+  uint64_t base_ns = 0;        // time of frame base_frame (set_rate re-bases the clock)
+  uint64_t base_frame = 0;
+  uint64_t start_ns = 0;       // time of frame 0: the motion is a function of time since then
   uint64_t next_frame = 0;     // index of the next frame to synthesize
   double frequency[kOrientationChannels] = {};
   double phase_offset[kOrientationChannels] = {};
+  Quat tare[kOrientationChannels];  // conjugates of the orientations at the last "tare"
+  bool nunchuk = false;             // the late channel has appeared
+  bool channels_changed = false;    // tell the host at the next read
   std::deque<dx_sample> queue;
   std::string reason = "reset: waiting for the device to answer";
 };
@@ -76,6 +94,11 @@ uint64_t monotonic_ns() {
   timespec now{};
   clock_gettime(CLOCK_MONOTONIC, &now);
   return static_cast<uint64_t>(now.tv_sec) * 1000000000ull + static_cast<uint64_t>(now.tv_nsec);
+}
+
+bool file_exists(const std::string& path) {
+  struct stat info {};
+  return stat(path.c_str(), &info) == 0;
 }
 
 // splitmix64: a tiny deterministic generator for the per-channel motion parameters.
@@ -96,6 +119,73 @@ bool parse_number(const std::string& text, double min, double max, double& out) 
   return true;
 }
 
+bool parse_integer(const std::string& text, double min, double max, uint64_t& out) {
+  double number = 0;
+  if (!parse_number(text, min, max, number) || number != std::floor(number)) return false;
+  out = static_cast<uint64_t>(number);
+  return true;
+}
+
+// ---- config keys: one table drives parsing and the descriptions the host lists ------------
+
+struct KeyDesc {
+  dx_config_key key;
+  const char* expected;  // the error text after "key=value: "
+  bool (*parse)(const std::string& value, Config& config);
+};
+
+const KeyDesc kKeys[] = {
+    {{sizeof(dx_config_key), "rate", "float", "120", "sample frames per second, 1..1000"},
+     "expected a number of Hz in 1..1000",
+     [](const std::string& v, Config& c) { return parse_number(v, 1, 1000, c.rate); }},
+    {{sizeof(dx_config_key), "seed", "int", "1", "varies the synthetic motion"},
+     "expected an integer >= 0",
+     [](const std::string& v, Config& c) { return parse_integer(v, 0, 4294967295.0, c.seed); }},
+    {{sizeof(dx_config_key), "clock", "monotonic|virtual", "monotonic",
+      "monotonic: frames become due as time passes; virtual: each read delivers the next `frames` frames, "
+      "timestamps k/rate (deterministic)"},
+     "expected monotonic or virtual",
+     [](const std::string& v, Config& c) {
+       c.virtual_clock = v == "virtual";
+       return v == "monotonic" || v == "virtual";
+     }},
+    {{sizeof(dx_config_key), "frames", "int", "1", "frames per read with clock=virtual, 1..64"},
+     "expected an integer in 1..64",
+     [](const std::string& v, Config& c) {
+       uint64_t n = 0;
+       if (!parse_integer(v, 1, 64, n)) return false;
+       c.frames_per_read = static_cast<uint32_t>(n);
+       return true;
+     }},
+    {{sizeof(dx_config_key), "fail_after", "int", "", "simulate an unplug after N frames (read returns DX_DEVICE_LOST)"},
+     "expected an integer >= 1",
+     [](const std::string& v, Config& c) { return parse_integer(v, 1, 1e12, c.fail_after); }},
+    {{sizeof(dx_config_key), "imu", "bool", "0", "1: raw accelerometer, gyroscope and magnetometer channels"},
+     "expected 0 or 1",
+     [](const std::string& v, Config& c) {
+       c.imu = v == "1";
+       return v == "0" || v == "1";
+     }},
+    {{sizeof(dx_config_key), "nunchuk_after", "int", "",
+      "a channel 'nunchuk' appears after N frames (read returns DX_CHANNELS_CHANGED)"},
+     "expected an integer >= 1",
+     [](const std::string& v, Config& c) { return parse_integer(v, 1, 1e12, c.nunchuk_after); }},
+    {{sizeof(dx_config_key), "present_file", "path", "",
+      "the hardware is plugged in while this file exists (open fails, streaming goes silent without it)"},
+     "expected a path",
+     [](const std::string& v, Config& c) {
+       c.present_file = v;
+       return !v.empty();
+     }},
+};
+constexpr uint32_t kKeyCount = sizeof(kKeys) / sizeof(kKeys[0]);
+
+std::string known_keys() {
+  std::string names;
+  for (const KeyDesc& desc : kKeys) names += (names.empty() ? "" : ", ") + std::string(desc.key.name);
+  return names;
+}
+
 // Parses "key=value key=value"; on failure writes one line naming the key and the reason.
 bool parse_config(const char* text, Config& config, std::string& error) {
   const std::string all = text != nullptr ? text : "";
@@ -113,39 +203,14 @@ bool parse_config(const char* text, Config& config, std::string& error) {
     }
     const std::string key = item.substr(0, eq);
     const std::string value = item.substr(eq + 1);
-    double number = 0;
-    if (key == "rate") {
-      if (!parse_number(value, 1, 1000, number)) {
-        error = "rate=" + value + ": expected a number of Hz in 1..1000";
-        return false;
-      }
-      config.rate = number;
-    } else if (key == "seed") {
-      if (!parse_number(value, 0, 4294967295.0, number) || number != std::floor(number)) {
-        error = "seed=" + value + ": expected an integer >= 0";
-        return false;
-      }
-      config.seed = static_cast<uint64_t>(number);
-    } else if (key == "clock") {
-      if (value != "monotonic" && value != "virtual") {
-        error = "clock=" + value + ": expected monotonic or virtual";
-        return false;
-      }
-      config.virtual_clock = value == "virtual";
-    } else if (key == "frames") {
-      if (!parse_number(value, 1, 64, number) || number != std::floor(number)) {
-        error = "frames=" + value + ": expected an integer in 1..64";
-        return false;
-      }
-      config.frames_per_read = static_cast<uint32_t>(number);
-    } else if (key == "fail_after") {
-      if (!parse_number(value, 1, 1e12, number) || number != std::floor(number)) {
-        error = "fail_after=" + value + ": expected an integer >= 1";
-        return false;
-      }
-      config.fail_after = static_cast<uint64_t>(number);
-    } else {
-      error = "unknown config key '" + key + "' (known: rate, seed, clock, frames, fail_after)";
+    const KeyDesc* desc = std::find_if(std::begin(kKeys), std::end(kKeys),
+                                       [&](const KeyDesc& d) { return key == d.key.name; });
+    if (desc == std::end(kKeys)) {
+      error = "unknown config key '" + key + "' (known: " + known_keys() + ")";
+      return false;
+    }
+    if (!desc->parse(value, config)) {
+      error = key + "=" + value + ": " + desc->expected;
       return false;
     }
   }
@@ -158,39 +223,79 @@ void log(const SimDevice& device, dx_log_level level, const std::string& message
   }
 }
 
+uint32_t channel_count(const SimDevice& device) {
+  return kBaseChannelCount + (device.config.imu ? kImuChannels : 0) + (device.nunchuk ? 1 : 0);
+}
+uint32_t nunchuk_channel(const SimDevice& device) { return channel_count(device) - 1; }
+
 uint64_t frame_time_ns(const SimDevice& device, uint64_t frame) {
-  return device.start_ns + static_cast<uint64_t>(std::llround(static_cast<double>(frame) * 1e9 / device.config.rate));
+  const double since_base = static_cast<double>(frame - device.base_frame) * 1e9 / device.config.rate;
+  return device.base_ns + static_cast<uint64_t>(std::llround(since_base));
 }
 
-dx_sample make_sample(uint32_t channel, dx_channel_type type, uint64_t timestamp_ns) {
+dx_sample make_sample(uint32_t channel, dx_channel_type type, uint64_t frame, uint64_t timestamp_ns) {
   dx_sample sample;
   std::memset(&sample, 0, sizeof(sample));
   sample.struct_size = sizeof(dx_sample);
   sample.channel = channel;
   sample.type = type;
   sample.timestamp_ns = timestamp_ns;
+  sample.sequence = frame;
+  sample.device_time_ns = kDeviceClockOffsetNs + timestamp_ns;
+  sample.quality = 1.0f;
   return sample;
 }
 
-// One frame: an orientation per sensor (a swing about a tilted axis), the glove, and button
-// edges. Everything is a function of the frame index, so virtual-clock runs repeat exactly.
+Quat multiply(const Quat& a, const Quat& b) {
+  return {a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+          a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
+}
+
+// A swing about a tilted axis: a function of time only, so virtual-clock runs repeat exactly.
+Quat sensor_orientation(const SimDevice& device, uint32_t c, double t) {
+  const double angle = 0.6 * std::sin(2.0 * M_PI * device.frequency[c] * t + device.phase_offset[c]);
+  double ax = 0.3 + 0.1 * c, ay = 1.0, az = 0.2 * std::cos(device.phase_offset[c]);
+  const double length = std::sqrt(ax * ax + ay * ay + az * az);
+  const double s = std::sin(angle / 2.0) / length;
+  return {ax * s, ay * s, az * s, std::cos(angle / 2.0)};
+}
+
+double frame_seconds(const SimDevice& device, uint64_t frame) {
+  return static_cast<double>(frame_time_ns(device, frame) - device.start_ns) * 1e-9;
+}
+
+void push_vector(SimDevice& device, uint32_t channel, dx_channel_type type, uint64_t frame, uint64_t timestamp,
+                 double x, double y, double z) {
+  dx_sample sample = make_sample(channel, type, frame, timestamp);
+  sample.data.vector[0] = static_cast<float>(x);
+  sample.data.vector[1] = static_cast<float>(y);
+  sample.data.vector[2] = static_cast<float>(z);
+  device.queue.push_back(sample);
+}
+
+// Raw IMU readings of the right hand sensor: gravity plus a sway, a turn rate, the earth's field.
+void synthesize_imu(SimDevice& device, uint64_t frame, uint64_t timestamp, double t) {
+  const double sway = std::sin(2.0 * M_PI * device.frequency[4] * t + device.phase_offset[4]);
+  push_vector(device, kBaseChannelCount + 0, DX_CHANNEL_ACCELEROMETER, frame, timestamp, 0.8 * sway, 9.81, 0.1);
+  push_vector(device, kBaseChannelCount + 1, DX_CHANNEL_GYROSCOPE, frame, timestamp, 0.0,
+              0.6 * 2.0 * M_PI * device.frequency[4] * std::cos(2.0 * M_PI * device.frequency[4] * t), 0.0);
+  push_vector(device, kBaseChannelCount + 2, DX_CHANNEL_MAGNETOMETER, frame, timestamp, 22.0, -40.0, 5.0 * sway);
+}
+
+// One frame: an orientation per sensor, the glove, button edges, and the optional channels.
 void synthesize_frame(SimDevice& device, uint64_t frame) {
   const uint64_t timestamp = frame_time_ns(device, frame);
-  const double t = static_cast<double>(frame) / device.config.rate;
+  const double t = frame_seconds(device, frame);
   for (uint32_t c = 0; c < kOrientationChannels; ++c) {
-    const double angle = 0.6 * std::sin(2.0 * M_PI * device.frequency[c] * t + device.phase_offset[c]);
-    double ax = 0.3 + 0.1 * c, ay = 1.0, az = 0.2 * std::cos(device.phase_offset[c]);
-    const double length = std::sqrt(ax * ax + ay * ay + az * az);
-    ax /= length, ay /= length, az /= length;
-    const double s = std::sin(angle / 2.0);
-    dx_sample sample = make_sample(c, DX_CHANNEL_ORIENTATION, timestamp);
-    sample.data.orientation[0] = static_cast<float>(ax * s);
-    sample.data.orientation[1] = static_cast<float>(ay * s);
-    sample.data.orientation[2] = static_cast<float>(az * s);
-    sample.data.orientation[3] = static_cast<float>(std::cos(angle / 2.0));
+    const Quat q = multiply(device.tare[c], sensor_orientation(device, c, t));
+    dx_sample sample = make_sample(c, DX_CHANNEL_ORIENTATION, frame, timestamp);
+    sample.data.orientation[0] = static_cast<float>(q.x);
+    sample.data.orientation[1] = static_cast<float>(q.y);
+    sample.data.orientation[2] = static_cast<float>(q.z);
+    sample.data.orientation[3] = static_cast<float>(q.w);
     device.queue.push_back(sample);
   }
-  dx_sample glove = make_sample(kGloveChannel, DX_CHANNEL_ANALOG, timestamp);
+  dx_sample glove = make_sample(kGloveChannel, DX_CHANNEL_ANALOG, frame, timestamp);
   glove.data.analog.count = kGloveValues;
   for (uint32_t i = 0; i < kGloveValues; ++i) {
     glove.data.analog.values[i] =
@@ -200,10 +305,23 @@ void synthesize_frame(SimDevice& device, uint64_t frame) {
   const uint64_t per_second = static_cast<uint64_t>(std::llround(device.config.rate));
   const uint64_t in_second = per_second > 0 ? frame % per_second : 0;
   if (in_second == 0 || in_second == per_second / 2) {
-    dx_sample button = make_sample(kButtonChannel, DX_CHANNEL_BUTTON, timestamp);
+    dx_sample button = make_sample(kButtonChannel, DX_CHANNEL_BUTTON, frame, timestamp);
     button.data.button.code = 1;
     button.data.button.pressed = in_second == 0 ? 1u : 0u;
     device.queue.push_back(button);
+  }
+  if (device.config.imu) synthesize_imu(device, frame, timestamp, t);
+  if (device.config.nunchuk_after != 0 && frame >= device.config.nunchuk_after) {
+    if (!device.nunchuk) {
+      device.nunchuk = true;
+      device.channels_changed = true;
+      log(device, DX_LOG_INFO, "nunchuk plugged in");
+    }
+    dx_sample stick = make_sample(nunchuk_channel(device), DX_CHANNEL_ANALOG, frame, timestamp);
+    stick.data.analog.count = kNunchukValues;
+    stick.data.analog.values[0] = static_cast<float>(std::sin(t));
+    stick.data.analog.values[1] = static_cast<float>(std::cos(t));
+    device.queue.push_back(stick);
   }
   while (device.queue.size() > kMaxQueuedSamples) device.queue.pop_front();
 }
@@ -218,7 +336,9 @@ bool advance_handshake(SimDevice& device) {
     case Phase::Sync:
       device.phase = Phase::Streaming;
       device.reason = "streaming at " + std::to_string(device.config.rate) + " Hz";
-      device.start_ns = device.config.virtual_clock ? 0 : monotonic_ns();
+      device.base_ns = device.config.virtual_clock ? 0 : monotonic_ns();
+      device.base_frame = 0;
+      device.start_ns = device.base_ns;
       log(device, DX_LOG_DEBUG, "synchronised, " + device.reason);
       return true;
     case Phase::Streaming: return true;
@@ -227,26 +347,28 @@ bool advance_handshake(SimDevice& device) {
   return false;
 }
 
-void synthesize_due_frames(SimDevice& device, uint32_t timeout_ms) {
-  uint64_t last_due = 0;
-  if (device.config.virtual_clock) {
-    last_due = device.next_frame + device.config.frames_per_read;
-  } else {
-    uint64_t now = monotonic_ns();
-    const uint64_t next_time = frame_time_ns(device, device.next_frame);
-    if (now < next_time && timeout_ms > 0 && device.queue.empty()) {
-      // Wait for the next frame, but no longer than the caller allows.
-      const uint64_t wait = std::min<uint64_t>(next_time - now, uint64_t(timeout_ms) * 1000000ull);
-      timespec pause{static_cast<time_t>(wait / 1000000000ull), static_cast<long>(wait % 1000000000ull)};
-      nanosleep(&pause, nullptr);
-      now = monotonic_ns();
-    }
-    const double elapsed = static_cast<double>(now - std::min(now, device.start_ns)) * 1e-9;
-    last_due = static_cast<uint64_t>(std::floor(elapsed * device.config.rate)) + 1;
-    // After a long pause only the last second of frames is kept, as a real queue would.
-    const uint64_t keep = static_cast<uint64_t>(device.config.rate) + 1;
-    if (last_due > device.next_frame + keep) device.next_frame = last_due - keep;
+// The index one past the last frame due now (monotonic clock), after an optional wait.
+uint64_t due_frames_monotonic(SimDevice& device, uint32_t timeout_ms) {
+  uint64_t now = monotonic_ns();
+  const uint64_t next_time = frame_time_ns(device, device.next_frame);
+  if (now < next_time && timeout_ms > 0 && device.queue.empty()) {
+    // Wait for the next frame, but no longer than the caller allows.
+    const uint64_t wait = std::min<uint64_t>(next_time - now, uint64_t(timeout_ms) * 1000000ull);
+    timespec pause{static_cast<time_t>(wait / 1000000000ull), static_cast<long>(wait % 1000000000ull)};
+    nanosleep(&pause, nullptr);
+    now = monotonic_ns();
   }
+  const double elapsed = static_cast<double>(now - std::min(now, device.base_ns)) * 1e-9;
+  const uint64_t last_due = device.base_frame + static_cast<uint64_t>(std::floor(elapsed * device.config.rate)) + 1;
+  // After a long pause only the last second of frames is kept, as a real queue would.
+  const uint64_t keep = static_cast<uint64_t>(device.config.rate) + 1;
+  if (last_due > device.next_frame + keep) device.next_frame = last_due - keep;
+  return last_due;
+}
+
+void synthesize_due_frames(SimDevice& device, uint32_t timeout_ms) {
+  const uint64_t last_due = device.config.virtual_clock ? device.next_frame + device.config.frames_per_read
+                                                        : due_frames_monotonic(device, timeout_ms);
   for (; device.next_frame < last_due; ++device.next_frame) {
     if (device.config.fail_after != 0 && device.next_frame >= device.config.fail_after) {
       device.phase = Phase::Failed;
@@ -257,6 +379,8 @@ void synthesize_due_frames(SimDevice& device, uint32_t timeout_ms) {
     synthesize_frame(device, device.next_frame);
   }
 }
+
+bool hardware_present(const Config& config) { return config.present_file.empty() || file_exists(config.present_file); }
 
 // ---- dx_device_api ----------------------------------------------------------------------------
 
@@ -269,6 +393,10 @@ dx_result sim_open(void* plugin_state, const char* config_text, dx_device* out_d
   if (!parse_config(config_text, config, message)) {
     copy_text(error, error_capacity, message);
     return DX_INVALID_ARGUMENT;
+  }
+  if (!hardware_present(config)) {
+    copy_text(error, error_capacity, "no hardware: " + config.present_file + " does not exist");
+    return DX_DEVICE_LOST;
   }
   auto* device = new (std::nothrow) SimDevice;
   if (device == nullptr) {
@@ -307,14 +435,25 @@ dx_device_status sim_status(dx_device handle, char* reason, size_t reason_capaci
   return DX_DEVICE_FAILED;
 }
 
-uint32_t sim_channel_count(dx_device) { return kChannelCount; }
+uint32_t sim_channel_count(dx_device handle) { return handle ? channel_count(*as_device(handle)) : 0; }
+
+void describe_vector_channel(dx_channel_info* out, uint32_t imu_index) {
+  static const dx_channel_type types[kImuChannels] = {DX_CHANNEL_ACCELEROMETER, DX_CHANNEL_GYROSCOPE,
+                                                      DX_CHANNEL_MAGNETOMETER};
+  static const char* names[kImuChannels] = {"right_hand_accel", "right_hand_gyro", "right_hand_mag"};
+  static const char* units[kImuChannels] = {"m/s^2", "rad/s", "uT"};
+  out->type = types[imu_index];
+  copy_text(out->name, DX_NAME_CAPACITY, names[imu_index]);
+  copy_text(out->frame, DX_NAME_CAPACITY, "y_up");
+  copy_text(out->units, DX_UNITS_CAPACITY, units[imu_index]);
+}
 
 dx_result sim_channel_info(dx_device handle, uint32_t index, dx_channel_info* out) {
   SimDevice* device = as_device(handle);
   if (device == nullptr || out == nullptr || out->struct_size < sizeof(dx_channel_info)) {
     return DX_INVALID_ARGUMENT;
   }
-  if (index >= kChannelCount) return DX_NOT_FOUND;
+  if (index >= channel_count(*device)) return DX_NOT_FOUND;
   std::memset(out, 0, sizeof(dx_channel_info));
   out->struct_size = sizeof(dx_channel_info);
   out->index = index;
@@ -327,9 +466,15 @@ dx_result sim_channel_info(dx_device handle, uint32_t index, dx_channel_info* ou
     out->type = DX_CHANNEL_ANALOG;
     out->analog_count = kGloveValues;
     copy_text(out->name, DX_NAME_CAPACITY, "glove");
-  } else {
+  } else if (index == kButtonChannel) {
     out->type = DX_CHANNEL_BUTTON;
     copy_text(out->name, DX_NAME_CAPACITY, "buttons");
+  } else if (device->nunchuk && index == nunchuk_channel(*device)) {
+    out->type = DX_CHANNEL_ANALOG;
+    out->analog_count = kNunchukValues;
+    copy_text(out->name, DX_NAME_CAPACITY, "nunchuk");
+  } else {
+    describe_vector_channel(out, index - kBaseChannelCount);
   }
   return DX_OK;
 }
@@ -341,9 +486,11 @@ dx_result sim_read(dx_device handle, dx_sample* out_samples, uint32_t capacity, 
   if (device == nullptr || out_count == nullptr || (capacity > 0 && out_samples == nullptr)) {
     return DX_INVALID_ARGUMENT;
   }
-  // The caller states its element size in the first sample; in ABI 1 it must be dx_sample's.
+  // The caller states its element size in the first sample; in ABI 2 it must be dx_sample's.
   if (capacity > 0 && out_samples[0].struct_size != sizeof(dx_sample)) return DX_INVALID_ARGUMENT;
   if (device->phase == Phase::Failed) return DX_DEVICE_LOST;
+  // Unplugged without a word, like a serial adapter pulled out: the stream just stops.
+  if (!hardware_present(device->config)) return DX_OK;
   if (!advance_handshake(*device)) return DX_OK;
   synthesize_due_frames(*device, timeout_ms);
   uint32_t count = 0;
@@ -353,11 +500,76 @@ dx_result sim_read(dx_device handle, dx_sample* out_samples, uint32_t capacity, 
   }
   *out_count = count;
   if (count == 0 && device->phase == Phase::Failed) return DX_DEVICE_LOST;
+  if (device->channels_changed) {
+    device->channels_changed = false;
+    return DX_CHANNELS_CHANGED;
+  }
   return DX_OK;
 }
 
+// "tare": the current orientation of every sensor becomes identity.
+void tare(SimDevice& device) {
+  const double t = frame_seconds(device, device.next_frame);
+  for (uint32_t c = 0; c < kOrientationChannels; ++c) {
+    const Quat q = sensor_orientation(device, c, t);
+    device.tare[c] = {-q.x, -q.y, -q.z, q.w};
+  }
+}
+
+// "set_rate" "HZ": re-bases the clock at the next frame, so timestamps stay continuous.
+bool set_rate(SimDevice& device, const char* args, std::string& reply) {
+  double rate = 0;
+  if (!parse_number(args != nullptr ? args : "", 1, 1000, rate)) {
+    reply = std::string("set_rate '") + (args ? args : "") + "': expected a number of Hz in 1..1000";
+    return false;
+  }
+  if (device.phase == Phase::Streaming) {
+    device.base_ns = frame_time_ns(device, device.next_frame);
+    device.base_frame = device.next_frame;
+  }
+  device.config.rate = rate;
+  device.channels_changed = true;  // rate_hz in the channel list changed
+  reply = "rate " + std::to_string(rate) + " Hz";
+  return true;
+}
+
+dx_result sim_command(dx_device handle, const char* name, const char* args, char* reply, size_t capacity) {
+  SimDevice* device = as_device(handle);
+  if (device == nullptr || name == nullptr) return DX_INVALID_ARGUMENT;
+  std::string text;
+  if (std::strcmp(name, "tare") == 0) {
+    tare(*device);
+    copy_text(reply, capacity, "tared");
+    return DX_OK;
+  }
+  if (std::strcmp(name, "set_rate") == 0) {
+    const bool ok = set_rate(*device, args, text);
+    copy_text(reply, capacity, text);
+    return ok ? DX_OK : DX_INVALID_ARGUMENT;
+  }
+  copy_text(reply, capacity, std::string("command '") + name + "' not supported (sim_device knows tare, set_rate)");
+  return DX_NOT_SUPPORTED;
+}
+
+uint32_t sim_config_key_count(void*) { return kKeyCount; }
+
+dx_result sim_config_key(void*, uint32_t index, dx_config_key* out) {
+  if (out == nullptr || out->struct_size < sizeof(dx_config_key)) return DX_INVALID_ARGUMENT;
+  if (index >= kKeyCount) return DX_NOT_FOUND;
+  *out = kKeys[index].key;
+  return DX_OK;
+}
+
+int32_t sim_present(void*, const char* config_text) {
+  Config config;
+  std::string error;
+  if (!parse_config(config_text, config, error)) return -1;
+  return hardware_present(config) ? 1 : 0;
+}
+
 const dx_device_api kDeviceApi = {
-    sizeof(dx_device_api), sim_open, sim_close, sim_status, sim_channel_count, sim_channel_info, sim_read,
+    sizeof(dx_device_api), sim_open,    sim_close,           sim_status,     sim_channel_count, sim_channel_info,
+    sim_read,              sim_command, sim_config_key_count, sim_config_key, sim_present,
 };
 
 // ---- plugin -------------------------------------------------------------------------------------
@@ -379,6 +591,7 @@ void sim_shutdown(void* state) { delete static_cast<PluginState*>(state); }
 
 }  // namespace
 
+// Speaks ABI 2 only: its samples carry sequence and device time.
 extern "C" DX_PLUGIN_EXPORT dx_result dx_plugin_negotiate(const dx_negotiate_request* request,
                                                           dx_plugin_info* out_info) {
   if (request == nullptr || out_info == nullptr || request->struct_size < sizeof(dx_negotiate_request) ||
@@ -392,7 +605,7 @@ extern "C" DX_PLUGIN_EXPORT dx_result dx_plugin_negotiate(const dx_negotiate_req
   out_info->abi_version = DX_ABI_VERSION;
   out_info->kind = DX_PLUGIN_KIND_DEVICE;
   out_info->name = "sim_device";
-  out_info->version = "1.0.0";
+  out_info->version = "2.0.0";
   out_info->init = sim_init;
   out_info->shutdown = sim_shutdown;
   out_info->device = &kDeviceApi;

@@ -3,10 +3,20 @@
 set(DEIXIS_PLUGIN_FIXTURE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
 set(fixture_targets)
 foreach(fixture good_animation good_device host_checks no_entry abi_mismatch abi_liar init_fails
-                dup_a dup_b small_struct)
+                dup_a dup_b small_struct v1_device throws_in_open garbage_read)
   deixis_add_plugin(fixture_${fixture} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/${fixture}.cpp
                     OUTPUT_DIR ${DEIXIS_PLUGIN_FIXTURE_DIR})
   list(APPEND fixture_targets fixture_${fixture})
+endforeach()
+
+# One device plugin built as two versions under one name, in its own folder (a second
+# plugin of the same name in fixtures/ would fail to load there): the hot-reload tests swap
+# one file for the other.
+foreach(version 1 2)
+  deixis_add_plugin(fixture_reload_v${version} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/reload_device.cpp
+                    OUTPUT_DIR ${DEIXIS_PLUGIN_FIXTURE_DIR}/reload)
+  target_compile_definitions(fixture_reload_v${version} PRIVATE FIXTURE_VERSION="${version}")
+  list(APPEND fixture_targets fixture_reload_v${version})
 endforeach()
 
 # A library with an unresolved symbol: built without --no-undefined, so only dlopen(RTLD_NOW)

@@ -57,7 +57,7 @@ void expect_failure(const std::string& name, const std::string& reason_part) {
 
 TEST(PluginHost, NoEntryPoint) { expect_failure("no_entry", "no entry point dx_plugin_negotiate"); }
 TEST(PluginHost, AbiVersionMismatch) {
-  expect_failure("abi_mismatch", "ABI version mismatch: host speaks 1..1, plugin asks for 2");
+  expect_failure("abi_mismatch", "ABI version mismatch: host speaks 1..2, plugin asks for 3");
 }
 TEST(PluginHost, AbiVersionOutsideOffer) { expect_failure("abi_liar", "plugin chose 9"); }
 TEST(PluginHost, InitFails) { expect_failure("init_fails", "init failed: calibration table missing"); }
@@ -102,7 +102,7 @@ TEST(PluginHost, LoadAllGoesOnPastBrokenPlugins) {
   const auto plugins = test.host.plugins();
   size_t ok = 0, failed = 0;
   for (const auto& record : plugins) (record.status == dx::PluginStatus::Ok ? ok : failed)++;
-  EXPECT_EQ(ok, 4u);      // good_animation, good_device, host_checks, dup_a
+  EXPECT_EQ(ok, 7u);      // good_animation, good_device, host_checks, dup_a, v1_device, throws_in_open, garbage_read
   EXPECT_EQ(failed, 8u);  // abi_liar, abi_mismatch, dup_b, init_fails, no_entry, not_elf, small_struct, unresolved
   EXPECT_EQ(test.lines.size(), failed);
   EXPECT_NE(test.host.find_operation("fixture.scale"), nullptr);
@@ -110,7 +110,7 @@ TEST(PluginHost, LoadAllGoesOnPastBrokenPlugins) {
   ASSERT_NE(good, nullptr);
   EXPECT_EQ(good->kind, "animation");
   EXPECT_EQ(good->version, "0.3.1");
-  EXPECT_EQ(good->abi, 1u);
+  EXPECT_EQ(good->abi, 2u);
   EXPECT_EQ(good->operations, (std::vector<std::string>{"fixture.scale", "fixture.scale_twice"}));
 }
 

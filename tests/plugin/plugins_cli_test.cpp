@@ -57,7 +57,7 @@ TEST(PluginsCommand, JsonListsGoodAndBrokenPluginsWithReasons) {
   ASSERT_TRUE(plugins.count("sim_device")) << run.out;
   EXPECT_EQ(plugins.at("sim_device")["kind"], "device");
   EXPECT_EQ(plugins.at("sim_device")["status"], "ok");
-  EXPECT_EQ(plugins.at("sim_device")["abi"], 1);
+  EXPECT_EQ(plugins.at("sim_device")["abi"], 2);
 
   ASSERT_TRUE(plugins.count("fixture_good_animation"));
   EXPECT_EQ(plugins.at("fixture_good_animation")["kind"], "animation");

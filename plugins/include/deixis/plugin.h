@@ -27,7 +27,7 @@
 extern "C" {
 #endif
 
-#define DX_ABI_VERSION 1u
+#define DX_ABI_VERSION 2u  /* 2: device ABI v2 (docs/plugins.md); hosts speak 1..2 */
 #define DX_PLUGIN_ENTRY_NAME "dx_plugin_negotiate"
 
 #if defined(_WIN32)
@@ -44,7 +44,9 @@ typedef enum dx_result {
   DX_NOT_FOUND = 4,        /* a name that is not registered */
   DX_ALREADY_EXISTS = 5,   /* a name registered twice */
   DX_BUFFER_TOO_SMALL = 6, /* a caller-owned output buffer cannot hold the result */
-  DX_DEVICE_LOST = 7       /* the device was unplugged or stopped answering */
+  DX_DEVICE_LOST = 7,      /* the device was unplugged or stopped answering */
+  DX_NOT_SUPPORTED = 8,    /* since v2: an unknown command or a feature the plugin lacks */
+  DX_CHANNELS_CHANGED = 9  /* since v2: read succeeded and the channel list changed */
 } dx_result;
 
 typedef enum dx_plugin_kind {
@@ -90,12 +92,16 @@ typedef dx_result (*dx_find_operation_fn)(dx_host host, const char* name, dx_ope
 
 /* ---------------------------------------------------------------------------------------- */
 /* Device plugins (after Monado's xrt_device and VRPN): a device delivers timestamped samples */
-/* on typed channels.                                                                        */
+/* on typed channels. Fields and functions marked "since v2" exist only when the agreed ABI   */
+/* version is 2 or more (docs/plugins.md, "Device ABI").                                     */
 
 typedef enum dx_channel_type {
-  DX_CHANNEL_ORIENTATION = 1, /* unit quaternion x, y, z, w in the sensor's frame convention */
-  DX_CHANNEL_ANALOG = 2,      /* a vector of floats, e.g. glove flexion in [0, 1] */
-  DX_CHANNEL_BUTTON = 3       /* command events: code + pressed */
+  DX_CHANNEL_ORIENTATION = 1,   /* unit quaternion x, y, z, w in the sensor's frame convention */
+  DX_CHANNEL_ANALOG = 2,        /* a vector of floats, e.g. glove flexion in [0, 1] */
+  DX_CHANNEL_BUTTON = 3,        /* command events: code + pressed */
+  DX_CHANNEL_ACCELEROMETER = 4, /* since v2: raw vector x, y, z in data.vector, units "m/s^2" */
+  DX_CHANNEL_GYROSCOPE = 5,     /* since v2: raw vector, units "rad/s" */
+  DX_CHANNEL_MAGNETOMETER = 6   /* since v2: raw vector, units "uT" */
 } dx_channel_type;
 
 typedef enum dx_device_status {
@@ -108,6 +114,7 @@ typedef enum dx_device_status {
 
 #define DX_NAME_CAPACITY 64
 #define DX_ANALOG_CAPACITY 32
+#define DX_UNITS_CAPACITY 16    /* since v2 */
 
 typedef struct dx_channel_info {
   uint32_t struct_size;
@@ -117,34 +124,97 @@ typedef struct dx_channel_info {
   char name[DX_NAME_CAPACITY];    /* e.g. "spine", "head", "right_upper_arm", "glove" */
   char frame[DX_NAME_CAPACITY];   /* orientation frame convention, e.g. "ned", "enu", "y_up" */
   float rate_hz;                  /* nominal sample rate */
+  /* since v2 */
+  char units[DX_UNITS_CAPACITY];  /* of the values: "m/s^2", "rad/s", "uT", "" when unitless */
 } dx_channel_info;
+
+/* The end of dx_channel_info in ABI 1 (148 bytes): a v1 plugin sets struct_size to this. */
+#define DX_CHANNEL_INFO_V1_SIZE ((uint32_t)offsetof(dx_channel_info, units))
+
+/* The payload of a sample; which member is valid follows the channel type. */
+typedef union dx_sample_data {
+  float orientation[4];           /* DX_CHANNEL_ORIENTATION: x, y, z, w */
+  struct { uint32_t count; float values[DX_ANALOG_CAPACITY]; } analog; /* DX_CHANNEL_ANALOG */
+  struct { uint32_t code; uint32_t pressed; } button;                  /* DX_CHANNEL_BUTTON */
+  float vector[3];                /* since v2: accelerometer, gyroscope, magnetometer x, y, z */
+} dx_sample_data;
+
+/* dx_sample.flags (since v2). */
+#define DX_SAMPLE_INTERPOLATED 0x1u  /* filled in by the driver, not measured */
+#define DX_SAMPLE_CLIPPED 0x2u       /* a value hit the sensor's range */
+#define DX_SAMPLE_UNCALIBRATED 0x4u  /* raw values, calibration missing or in progress */
+/* dx_sample.quality (since v2): 0 (useless) .. 1 (best), or this when the device cannot tell. */
+#define DX_QUALITY_UNKNOWN (-1.0f)
+
+/* A sample as ABI 1 laid it out (160 bytes). An ABI 1 plugin writes arrays of this type;
+ * the host converts them (docs/plugins.md). */
+typedef struct dx_sample_v1 {
+  uint32_t struct_size;
+  uint32_t channel;
+  dx_channel_type type;
+  uint64_t timestamp_ns;          /* monotonic, host clock domain */
+  dx_sample_data data;
+} dx_sample_v1;
 
 typedef struct dx_sample {
   uint32_t struct_size;
   uint32_t channel;
   dx_channel_type type;
   uint64_t timestamp_ns;          /* monotonic, host clock domain */
-  union {
-    float orientation[4];         /* x, y, z, w */
-    struct { uint32_t count; float values[DX_ANALOG_CAPACITY]; } analog;
-    struct { uint32_t code; uint32_t pressed; } button;
-  } data;
+  dx_sample_data data;
+  /* since v2 */
+  uint64_t sequence;              /* frame number: all readings of one frame, across channels, share it */
+  uint64_t device_time_ns;        /* the device's own clock; 0 when it has none */
+  uint32_t flags;                 /* DX_SAMPLE_* bits */
+  float quality;                  /* 0..1, or DX_QUALITY_UNKNOWN */
 } dx_sample;
+
+/* A configuration key a device plugin understands (since v2). Strings are static, owned by
+ * the plugin and valid while it is loaded. */
+typedef struct dx_config_key {
+  uint32_t struct_size;           /* set by the host to the size it allocated */
+  const char* name;               /* e.g. "port" */
+  const char* type;               /* "int", "float", "string", "path", "bool" or "a|b|c" (one of) */
+  const char* default_value;      /* as written in a config string; "" when there is none */
+  const char* description;        /* one line */
+} dx_config_key;
 
 typedef struct dx_device_api {
   uint32_t struct_size;
   /* Opens a device from a config string (e.g. "port=/dev/ttyUSB0 baud=115200"). On failure
-   * writes the reason into error. */
+   * writes the reason into error. DX_INVALID_ARGUMENT means the config is wrong (the host does
+   * not retry); any other error may be retried later (hardware absent, port busy). */
   dx_result (*open)(void* plugin_state, const char* config, dx_device* out_device,
                     char* error, size_t error_capacity);
   void (*close)(dx_device device);
   dx_device_status (*status)(dx_device device, char* reason, size_t reason_capacity);
   uint32_t (*channel_count)(dx_device device);
   dx_result (*channel_info)(dx_device device, uint32_t index, dx_channel_info* out);
-  /* Drains pending samples into the caller's array; never blocks longer than timeout_ms. */
+  /* Drains pending samples into the caller's array; never blocks longer than timeout_ms.
+   * The array's element type follows the agreed ABI version: dx_sample_v1 in ABI 1,
+   * dx_sample in ABI 2 (out_samples[0].struct_size, set by the host, says which).
+   * Since v2 it may return DX_CHANNELS_CHANGED instead of DX_OK: the samples written are
+   * valid, and the channel list changed (e.g. a Nunchuk plugged into a Wii remote); the host
+   * re-reads channel_count/channel_info before it looks at them. */
   dx_result (*read)(dx_device device, dx_sample* out_samples, uint32_t capacity,
                     uint32_t* out_count, uint32_t timeout_ms);
+  /* since v2; each may be NULL (the host then treats the feature as absent) */
+  /* Sends a host -> device command, e.g. "leds" "1 0 0 1", "rumble" "0.2", "tare" "",
+   * "set_rate" "200", "calibrate" "". Writes a one-line reply (or reason). An unknown command
+   * returns DX_NOT_SUPPORTED with a reason in reply. */
+  dx_result (*command)(dx_device device, const char* name, const char* args, char* reply,
+                       size_t reply_capacity);
+  /* The config keys open() understands, for `deixis devices`. */
+  uint32_t (*config_key_count)(void* plugin_state);
+  dx_result (*config_key)(void* plugin_state, uint32_t index, dx_config_key* out);
+  /* Cheap check, without opening: is the hardware of this config there (e.g. the serial port
+   * path exists)? 1 yes, 0 no, -1 cannot tell. Lets the host retry quickly when it returns
+   * while full reopen attempts back off. */
+  int32_t (*present)(void* plugin_state, const char* config);
 } dx_device_api;
+
+/* The end of dx_device_api in ABI 1 (56 bytes). */
+#define DX_DEVICE_API_V1_SIZE ((uint32_t)offsetof(dx_device_api, command))
 
 /* ---------------------------------------------------------------------------------------- */
 /* Negotiation.                                                                              */
