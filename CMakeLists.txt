@@ -13,6 +13,9 @@ endif()
 option(DEIXIS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DEIXIS_BUILD_TESTS "Build tests" ON)
 option(DEIXIS_BUILD_BENCHMARKS "Build benchmarks" ON)
+# OFF: the engine, the deixis executable and the engine-only tests build without plugins/;
+# commands that need an operation then say which one is missing.
+option(DEIXIS_BUILD_PLUGINS "Build the plugins in plugins/" ON)
 
 if(DEIXIS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -30,7 +33,9 @@ include(cmake/Dependencies.cmake)
 include(cmake/Plugins.cmake)
 
 add_subdirectory(engine)
-add_subdirectory(plugins)
+if(DEIXIS_BUILD_PLUGINS)
+  add_subdirectory(plugins)
+endif()
 add_subdirectory(shaders)
 add_subdirectory(tools)
 

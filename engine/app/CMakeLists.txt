@@ -1,13 +1,14 @@
 # The `deixis` executable. Every file in commands/ adds one subcommand.
 file(GLOB DEIXIS_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
 add_executable(deixis main.cpp ${DEIXIS_COMMAND_SOURCES})
-if(EXISTS ${PROJECT_SOURCE_DIR}/plugins/inverse_blending/CMakeLists.txt AND TARGET deixis_render)
-  target_sources(deixis PRIVATE pointing_session.cpp)  # `deixis run` pointing (links via plugins/inverse_blending)
+if(TARGET deixis_render)
+  target_sources(deixis PRIVATE pointing_session.cpp)  # `deixis run` pointing (blend.inverse via engine/ops)
   target_compile_definitions(deixis PRIVATE DEIXIS_RUN_POINTING=1)
 endif()
 target_compile_definitions(deixis PRIVATE DEIXIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                           DEIXIS_VERSION="${PROJECT_VERSION}")
-target_link_libraries(deixis PRIVATE deixis_core deixis_anim deixis_asset deixis_plugin_host deixis_device
+# Animation code only through plugin operations (deixis_ops): no plugins/ library is linked.
+target_link_libraries(deixis PRIVATE deixis_core deixis_anim deixis_asset deixis_plugin_host deixis_device deixis_ops
                                      CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 foreach(optional_lib deixis_gesture deixis_render)
   if(TARGET ${optional_lib})

@@ -7,6 +7,7 @@
 
 #include "deixis/anim/fk.hpp"
 #include "deixis/core/math.hpp"
+#include "deixis/ops/operation.hpp"
 
 namespace dx::app {
 namespace {
@@ -20,12 +21,31 @@ const glm::vec4 kConeColor{0.2f, 0.6f, 1.0f, 1.0f};    // as `deixis point --ren
 const glm::vec4 kRayColor{1.0f, 0.3f, 0.1f, 1.0f};
 const glm::vec4 kTargetColor{1.0f, 0.9f, 0.1f, 1.0f};
 const glm::vec4 kPathColor{0.3f, 1.0f, 0.4f, 1.0f};
+constexpr const char* kCommand = "run";
+
+// The finger ray at motion time t_s, between the rays of the two frames around it.
+ops::Ray ray_at(const ops::BlendOutcome& result, double t_s) {
+  if (result.frame_rays.empty()) return result.final_ray;
+  const double last = double(result.frame_rays.size() - 1);
+  const double f = std::clamp(t_s * result.motion.frame_rate, 0.0, last);
+  const size_t lo = size_t(f);
+  const size_t hi = std::min(lo + 1, result.frame_rays.size() - 1);
+  const float u = float(f - double(lo));
+  const ops::Ray& a = result.frame_rays[lo];
+  const ops::Ray& b = result.frame_rays[hi];
+  return {glm::mix(a.origin, b.origin, u), glm::normalize(glm::mix(a.direction, b.direction, u))};
+}
 
 }  // namespace
 
 PointingSession::PointingSession(PointingOptions options) : options_(std::move(options)) {
   // The demonstrated arm now (so a bad file shows at start); the mirrored arm when first needed.
-  auto source = blend::load_cluster_source(options_.db_path, options_.cluster);
+  const std::string dir = options_.executable_dir.empty() ? ops::current_executable_dir() : options_.executable_dir;
+  host_ = ops::open_plugins(dir, options_.plugin_paths);
+  auto source = ops::load_cluster_source(*host_, kCommand, options_.db_path, options_.cluster);
+  if (source) {
+    if (auto op = ops::require_operation(*host_, kCommand, "blend.inverse"); !op) source = op.error();
+  }
   if (!source) {
     load_error_ = source.error().message;
     state_.status = "unavailable";
@@ -35,10 +55,10 @@ PointingSession::PointingSession(PointingOptions options) : options_(std::move(o
   sources_.push_back(std::move(*source));
 }
 
-Result<const blend::ClusterSource*> PointingSession::source_for(dx::Arm arm) {
+Result<const ops::ClusterSource*> PointingSession::source_for(dx::Arm arm) {
   for (const auto& source : sources_)
     if (source->arm == arm) return source.get();
-  auto made = blend::make_cluster_source(sources_.front()->cluster, arm);
+  auto made = ops::make_cluster_source(*host_, kCommand, sources_.front()->cluster, arm);
   if (!made) return made.error();
   sources_.push_back(std::move(*made));
   return sources_.back().get();
@@ -78,19 +98,19 @@ void PointingSession::solve(const render::Stage& stage, int object) {
   const dx::Arm arm = model_target_m.x > 0.0f ? dx::Arm::kLeft : dx::Arm::kRight;
   auto source = source_for(arm);
   if (!source) return fail("error", source.error().message);
-  const blend::ClusterSource& src = **source;
+  const ops::ClusterSource& src = **source;
   const Skeleton& skeleton = src.cluster.skeleton;
   if (character.joint_model.size() != skeleton.size())
     return fail("error", fmt::format("the character has {} joints, cluster '{}' {}: it cannot show this gesture",
                                      character.joint_model.size(), src.cluster.name, skeleton.size()));
 
-  blend::SolveOptions solve_options;
-  solve_options.units_per_metre = src.units_per_metre;
-  solve_options.tip_offset = src.tip_offset;
-  auto result = blend::solve(src.prepared, model_target_m * src.units_per_metre, solve_options);
+  ops::BlendRequest request;
+  request.target = model_target_m * src.units_per_metre;
+  request.frame_rays = true;
+  auto result = ops::BlendClient(*host_, kCommand, src).solve(request);
   if (!result) return fail("error", result.error().message);
 
-  state_.status = blend::to_string(result->status);
+  state_.status = ops::blend_status_name(result->status);
   state_.reason = result->reason;
   state_.source = &src;
   for (size_t f = 0; f < result->motion.frame_count(); ++f)
@@ -109,8 +129,8 @@ void PointingSession::update(render::Stage& stage, double time_s) {
   }
   if (!state_.result || !state_.source || stage.scene.characters.empty()) return;
   if (!state_.start_time) state_.start_time = time_s;
-  const blend::SolveResult& result = *state_.result;
-  const double stroke_s = double(state_.source->prepared.stroke_frame) / result.motion.frame_rate;
+  const ops::BlendOutcome& result = *state_.result;
+  const double stroke_s = double(state_.source->stroke_frame()) / result.motion.frame_rate;
   double t = std::max(0.0, time_s - *state_.start_time);
   if (options_.hold_stroke) t = std::min(t, stroke_s);
   state_.played_s = t;
@@ -121,8 +141,7 @@ void PointingSession::update(render::Stage& stage, double time_s) {
 }
 
 void PointingSession::draw_debug(render::Stage& stage, const std::vector<glm::mat4>& joint_model) {
-  const blend::SolveResult& result = *state_.result;
-  const blend::ClusterSource& src = *state_.source;
+  const ops::BlendOutcome& result = *state_.result;
   const glm::mat4& transform = stage.scene.characters.front().transform;
   render::DebugDraw& debug = stage.scene.debug;
   const glm::vec3 target = state_.target_world;
@@ -132,7 +151,8 @@ void PointingSession::draw_debug(render::Stage& stage, const std::vector<glm::ma
                radians(result.cone_half_angle_deg), kConeColor);
   }
   // The finger ray of the pose drawn now: it sweeps with the arm and meets the target at the stroke.
-  const blend::Ray ray = blend::pointer_ray(src.cluster.skeleton, src.joints, joint_model, src.tip_offset);
+  (void)joint_model;
+  const ops::Ray ray = ray_at(result, state_.played_s);
   state_.drawn_ray_world = {to_world(transform, ray.origin), to_world_dir(transform, ray.direction)};
   state_.drawn = true;
   if (show_ray_) {
@@ -156,7 +176,7 @@ void PointingSession::draw_panel() {
                      state_.status == "none" ? "select an object" : state_.status.c_str());
   if (!state_.reason.empty()) ImGui::TextWrapped("%s", state_.reason.c_str());
   if (state_.result && state_.source) {
-    const blend::SolveResult& r = *state_.result;
+    const ops::BlendOutcome& r = *state_.result;
     ImGui::Text("Target: %s", state_.object.c_str());
     ImGui::Text("Arm: %s%s", arm_name(state_.source->arm), state_.source->mirrored ? " (mirrored cluster)" : "");
     if (ImGui::CollapsingHeader("Weights", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -169,7 +189,7 @@ void PointingSession::draw_panel() {
     ImGui::Text("Iterations: %d%s", r.iterations, r.cone_widened ? " (cone widened)" : "");
     if (!r.history.empty()) {
       std::vector<float> errors;
-      for (const blend::IterationRecord& record : r.history) errors.push_back(record.pointing_error_mm);
+      for (const ops::BlendIteration& record : r.history) errors.push_back(record.pointing_error_mm);
       const float top = *std::max_element(errors.begin(), errors.end());
       ImGui::PlotLines("##history", errors.data(), int(errors.size()), 0, "blend error per iteration", 0.0f,
                        std::max(1.0f, 1.1f * top), ImVec2(-1.0f, 50.0f));
@@ -198,12 +218,12 @@ nlohmann::ordered_json PointingSession::report_json() const {
   out["target"] = state_.object;
   out["target_world"] = vec_json(state_.target_world);
   if (!state_.result || !state_.source) return out;
-  const blend::SolveResult& r = *state_.result;
+  const ops::BlendOutcome& r = *state_.result;
   nlohmann::ordered_json weights = nlohmann::ordered_json::array();
   for (size_t i = 0; i < r.weights.size(); ++i)
     if (r.weights[i] > 0.0f) weights.push_back({{"example", state_.source->example_names[i]}, {"weight", r.weights[i]}});
   nlohmann::ordered_json history = nlohmann::ordered_json::array();
-  for (const blend::IterationRecord& record : r.history) history.push_back(record.pointing_error_mm);
+  for (const ops::BlendIteration& record : r.history) history.push_back(record.pointing_error_mm);
   out["arm"] = arm_name(state_.source->arm);
   out["mirrored"] = state_.source->mirrored;
   out["weights"] = weights;
@@ -215,7 +235,7 @@ nlohmann::ordered_json PointingSession::report_json() const {
   out["final_error_deg"] = r.final_error_deg;
   out["max_correction_deg"] = r.max_correction_deg;
   out["solve_ms"] = r.solve_ms;
-  out["stroke_s"] = double(state_.source->prepared.stroke_frame) / r.motion.frame_rate;
+  out["stroke_s"] = double(state_.source->stroke_frame()) / r.motion.frame_rate;
   out["duration_s"] = r.motion.duration();
   out["played_s"] = state_.played_s;
   if (state_.drawn)

@@ -1,6 +1,7 @@
 #pragma once
 // Pointing in `deixis run`: selecting an object makes the trainer perform the gesture
-// synthesized by inverse blending (plugins/inverse_blending) towards the object's anchor.
+// synthesized by inverse blending towards the object's anchor, through the operation
+// "blend.inverse" of the plugin host (engine/ops; "motion.mirror" for the other arm).
 // The session loads the gesture cluster once, and gives the viewer its hooks:
 //   on_select / a changed stage selection -> solve, play the motion from its first frame;
 //   on_update -> the motion's pose at the elapsed time, the cone, finger ray, target marker
@@ -14,8 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "deixis/inverse_blending/cluster_source.hpp"
-#include "deixis/inverse_blending/inverse_blending.hpp"
+#include "deixis/ops/blend.hpp"
+#include "deixis/ops/cluster_source.hpp"
+#include "deixis/plugin/plugin_host.hpp"
 #include "deixis/render/viewer.hpp"
 
 namespace dx::app {
@@ -24,6 +26,10 @@ struct PointingOptions {
   std::string db_path;          // resolved path of the gesture database
   std::string cluster = "point";
   bool hold_stroke = false;     // stay in the stroke posture instead of returning to rest
+  // Plugins: <executable_dir>/plugins ("" : the running executable's folder), DEIXIS_PLUGIN_PATH,
+  // and these extra folders first (--plugin-path).
+  std::string executable_dir;
+  std::vector<std::string> plugin_paths;
 };
 
 // What the last selection gave; also what `deixis run --report` writes.
@@ -32,12 +38,12 @@ struct PointingState {
   std::string reason;
   std::string object;           // selected object's name
   glm::vec3 target_world{0.0f};
-  std::optional<blend::SolveResult> result;
-  const blend::ClusterSource* source = nullptr;
+  std::optional<ops::BlendOutcome> result;
+  const ops::ClusterSource* source = nullptr;
   std::vector<glm::vec3> hand_path_world;  // wrist over the whole motion (trajectory)
   std::optional<double> start_time;        // viewer time of the motion's first frame
   double played_s = 0.0;                   // motion time at the last update
-  blend::Ray drawn_ray_world;              // finger ray of the last drawn pose
+  ops::Ray drawn_ray_world;                // finger ray of the last drawn pose
   bool drawn = false;
 };
 
@@ -60,13 +66,14 @@ class PointingSession {
   void draw_panel();
 
  private:
-  Result<const blend::ClusterSource*> source_for(dx::Arm arm);
+  Result<const ops::ClusterSource*> source_for(dx::Arm arm);
   void solve(const render::Stage& stage, int object);
   void draw_debug(render::Stage& stage, const std::vector<glm::mat4>& joint_model);
 
   PointingOptions options_;
   std::string load_error_;
-  std::vector<std::unique_ptr<blend::ClusterSource>> sources_;  // one per arm, loaded on demand
+  std::unique_ptr<PluginHost> host_;
+  std::vector<std::unique_ptr<ops::ClusterSource>> sources_;  // one per arm, loaded on demand
   PointingState state_;
   int handled_selection_ = -1;
   bool show_cone_ = true;

@@ -2,6 +2,7 @@
 // plugin.h). Each call builds the arm chain from the skeleton view, so in-process callers that
 // solve many times should link deixis_ik and keep an ArmChain instead.
 #include <deixis/plugin.h>
+#include <deixis/plugin_helpers.hpp>
 
 #include <cstdio>
 #include <cstring>
@@ -10,11 +11,6 @@
 #include "arm_ik.hpp"
 
 namespace {
-
-void copy_text(char* out, size_t capacity, const std::string& text) {
-  if (out == nullptr || capacity == 0) return;
-  std::snprintf(out, capacity, "%s", text.c_str());
-}
 
 glm::quat to_glm(const dx_quat& q) { return glm::quat(q.w, q.x, q.y, q.z); }
 glm::vec3 to_glm(const dx_vec3& v) { return {v.x, v.y, v.z}; }
@@ -82,7 +78,7 @@ dx_result solve(const dx_ik_arm_args& args, dx_ik_arm_result& result, std::strin
   job.swivel = args.swivel;
   job.keep_reference_swivel = args.keep_reference_swivel != 0;
   job.output = &out;
-  if (!job.Run()) return *error = "ik.arm: invalid job", DX_ERROR;
+  if (!job.Run()) return *error = "invalid job", DX_ERROR;
 
   result.status = out.status == dx::ArmIkStatus::kReached       ? DX_IK_REACHED
                   : out.status == dx::ArmIkStatus::kUnreachable ? DX_IK_UNREACHABLE
@@ -100,70 +96,24 @@ dx_result solve(const dx_ik_arm_args& args, dx_ik_arm_result& result, std::strin
   return DX_OK;
 }
 
-dx_result ik_arm(void*, const void* args_ptr, void* results_ptr, char* error, size_t error_capacity) {
-  const auto* args = static_cast<const dx_ik_arm_args*>(args_ptr);
-  auto* result = static_cast<dx_ik_arm_result*>(results_ptr);
-  if (!args || args->struct_size < sizeof(dx_ik_arm_args)) {
-    copy_text(error, error_capacity, "ik.arm: args missing or struct_size too small");
-    return DX_INVALID_ARGUMENT;
-  }
-  if (!result || result->struct_size < sizeof(dx_ik_arm_result)) {
-    copy_text(error, error_capacity, "ik.arm: result missing or struct_size too small");
-    return DX_INVALID_ARGUMENT;
-  }
-  try {
-    std::string message;
-    const dx_result code = solve(*args, *result, &message);
-    if (code != DX_OK) copy_text(error, error_capacity, "ik.arm: " + message);
-    return code;
-  } catch (const std::exception& e) {  // never across the ABI
-    copy_text(error, error_capacity, std::string("ik.arm: ") + e.what());
-    return DX_ERROR;
-  }
-}
+struct IkArm {
+  static constexpr const char* name = "ik.arm";
+  static constexpr uint32_t version = 1;
+  using Args = dx_ik_arm_args;
+  using Results = dx_ik_arm_result;
+  static dx_result run(void*, const Args& args, Results& result, std::string& error) { return solve(args, result, &error); }
+};
 
-dx_result ik_init(const dx_host_info* host, void** out_state, char* error, size_t error_capacity) {
-  if (host == nullptr || host->struct_size < sizeof(dx_host_info) || out_state == nullptr || !host->get_host_proc) {
-    copy_text(error, error_capacity, "host info missing or too small");
-    return DX_INVALID_ARGUMENT;
-  }
-  auto reg = reinterpret_cast<dx_register_operation_fn>(host->get_host_proc("dx_register_operation"));
-  if (!reg) {
-    copy_text(error, error_capacity, "host has no dx_register_operation");
-    return DX_ERROR;
-  }
-  dx_operation_desc desc{};
-  desc.struct_size = sizeof(desc);
-  desc.name = "ik.arm";
-  desc.version = 1;
-  desc.invoke = ik_arm;
-  desc.user_data = nullptr;
-  const dx_result r = reg(host->host, &desc);
-  if (r != DX_OK) {
-    copy_text(error, error_capacity, "could not register operation ik.arm");
-    return r;
-  }
-  *out_state = nullptr;
-  return DX_OK;
+dx_result ik_init(const dx_host_info* info, void** out_state, char* error, size_t error_capacity) {
+  dx::plugin::Host host;
+  if (dx_result r = host.connect(info, error, error_capacity); r != DX_OK) return r;
+  if (out_state) *out_state = nullptr;
+  return host.add<IkArm>(nullptr, error, error_capacity);
 }
-
-void ik_shutdown(void*) {}
 
 }  // namespace
 
 extern "C" DX_PLUGIN_EXPORT dx_result dx_plugin_negotiate(const dx_negotiate_request* request,
                                                           dx_plugin_info* out_info) {
-  if (request == nullptr || out_info == nullptr || request->struct_size < sizeof(dx_negotiate_request) ||
-      out_info->struct_size < sizeof(dx_plugin_info)) {
-    return DX_INVALID_ARGUMENT;
-  }
-  out_info->abi_version = DX_ABI_VERSION;
-  if (request->min_abi_version > DX_ABI_VERSION || request->max_abi_version < DX_ABI_VERSION) return DX_ABI_MISMATCH;
-  out_info->kind = DX_PLUGIN_KIND_ANIMATION;
-  out_info->name = "ik";
-  out_info->version = "1.0.0";
-  out_info->init = ik_init;
-  out_info->shutdown = ik_shutdown;
-  out_info->device = nullptr;
-  return DX_OK;
+  return dx::plugin::negotiate(request, out_info, {DX_PLUGIN_KIND_ANIMATION, "ik", "1.0.0", ik_init, nullptr});
 }

@@ -1,6 +1,7 @@
 // The `mirror` plugin: registers operation "motion.mirror" (args dx_mirror_args, results
 // dx_mirror_result, plugin.h). The output goes into the caller's dx_motion_buffer.
 #include <deixis/plugin.h>
+#include <deixis/plugin_helpers.hpp>
 
 #include <cstdio>
 #include <exception>
@@ -9,11 +10,6 @@
 #include "motion_mirror.hpp"
 
 namespace {
-
-void copy_text(char* out, size_t capacity, const std::string& text) {
-  if (out == nullptr || capacity == 0) return;
-  std::snprintf(out, capacity, "%s", text.c_str());
-}
 
 glm::quat to_glm(const dx_quat& q) { return glm::quat(q.w, q.x, q.y, q.z); }
 glm::vec3 to_glm(const dx_vec3& v) { return {v.x, v.y, v.z}; }
@@ -36,7 +32,7 @@ dx::Result<dx::Skeleton> skeleton_from_view(const dx_skeleton_view& view) {
   return skeleton;
 }
 
-dx_result run(const dx_mirror_args& args, dx_mirror_result& result, std::string* error) {
+dx_result mirror_run(const dx_mirror_args& args, dx_mirror_result& result, std::string* error) {
   dx::Result<dx::Skeleton> skeleton = skeleton_from_view(args.skeleton);
   if (!skeleton) return *error = skeleton.error().message, DX_INVALID_ARGUMENT;
   const dx_motion_view& view = args.motion;
@@ -84,70 +80,24 @@ dx_result run(const dx_mirror_args& args, dx_mirror_result& result, std::string*
   return DX_OK;
 }
 
-dx_result motion_mirror(void*, const void* args_ptr, void* results_ptr, char* error, size_t error_capacity) {
-  const auto* args = static_cast<const dx_mirror_args*>(args_ptr);
-  auto* result = static_cast<dx_mirror_result*>(results_ptr);
-  if (!args || args->struct_size < sizeof(dx_mirror_args)) {
-    copy_text(error, error_capacity, "motion.mirror: args missing or struct_size too small");
-    return DX_INVALID_ARGUMENT;
-  }
-  if (!result || result->struct_size < sizeof(dx_mirror_result)) {
-    copy_text(error, error_capacity, "motion.mirror: result missing or struct_size too small");
-    return DX_INVALID_ARGUMENT;
-  }
-  try {
-    std::string message;
-    const dx_result code = run(*args, *result, &message);
-    if (code != DX_OK) copy_text(error, error_capacity, "motion.mirror: " + message);
-    return code;
-  } catch (const std::exception& e) {  // never across the ABI
-    copy_text(error, error_capacity, std::string("motion.mirror: ") + e.what());
-    return DX_ERROR;
-  }
-}
+struct MotionMirror {
+  static constexpr const char* name = "motion.mirror";
+  static constexpr uint32_t version = 1;
+  using Args = dx_mirror_args;
+  using Results = dx_mirror_result;
+  static dx_result run(void*, const Args& args, Results& result, std::string& error) { return mirror_run(args, result, &error); }
+};
 
-dx_result mirror_init(const dx_host_info* host, void** out_state, char* error, size_t error_capacity) {
-  if (host == nullptr || host->struct_size < sizeof(dx_host_info) || out_state == nullptr || !host->get_host_proc) {
-    copy_text(error, error_capacity, "host info missing or too small");
-    return DX_INVALID_ARGUMENT;
-  }
-  auto reg = reinterpret_cast<dx_register_operation_fn>(host->get_host_proc("dx_register_operation"));
-  if (!reg) {
-    copy_text(error, error_capacity, "host has no dx_register_operation");
-    return DX_ERROR;
-  }
-  dx_operation_desc desc{};
-  desc.struct_size = sizeof(desc);
-  desc.name = "motion.mirror";
-  desc.version = 1;
-  desc.invoke = motion_mirror;
-  desc.user_data = nullptr;
-  const dx_result r = reg(host->host, &desc);
-  if (r != DX_OK) {
-    copy_text(error, error_capacity, "could not register operation motion.mirror");
-    return r;
-  }
-  *out_state = nullptr;
-  return DX_OK;
+dx_result mirror_init(const dx_host_info* info, void** out_state, char* error, size_t error_capacity) {
+  dx::plugin::Host host;
+  if (dx_result r = host.connect(info, error, error_capacity); r != DX_OK) return r;
+  if (out_state) *out_state = nullptr;
+  return host.add<MotionMirror>(nullptr, error, error_capacity);
 }
-
-void mirror_shutdown(void*) {}
 
 }  // namespace
 
 extern "C" DX_PLUGIN_EXPORT dx_result dx_plugin_negotiate(const dx_negotiate_request* request,
                                                           dx_plugin_info* out_info) {
-  if (request == nullptr || out_info == nullptr || request->struct_size < sizeof(dx_negotiate_request) ||
-      out_info->struct_size < sizeof(dx_plugin_info)) {
-    return DX_INVALID_ARGUMENT;
-  }
-  out_info->abi_version = DX_ABI_VERSION;
-  if (request->min_abi_version > DX_ABI_VERSION || request->max_abi_version < DX_ABI_VERSION) return DX_ABI_MISMATCH;
-  out_info->kind = DX_PLUGIN_KIND_ANIMATION;
-  out_info->name = "mirror";
-  out_info->version = "1.0.0";
-  out_info->init = mirror_init;
-  out_info->shutdown = mirror_shutdown;
-  out_info->device = nullptr;
-  return DX_OK;
+  return dx::plugin::negotiate(request, out_info, {DX_PLUGIN_KIND_ANIMATION, "mirror", "1.0.0", mirror_init, nullptr});
 }

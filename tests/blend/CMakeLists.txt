@@ -1,13 +1,15 @@
-# blend_tests: inverse blending (plugins/inverse_blending). Its own CMakeLists because it links
-# the plugin's static library, which the shared test library list does not carry.
+# blend_tests: inverse blending (plugins/inverse_blending): the algorithm directly (its static
+# library) and the operations blend.inverse / blend.loo through the plugin host (engine/ops).
+# Needs the plugins: not built with -DDEIXIS_BUILD_PLUGINS=OFF.
+if(NOT TARGET deixis_inverse_blending)
+  message(STATUS "tests/blend: skipped (DEIXIS_BUILD_PLUGINS=OFF)")
+  return()
+endif()
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(blend_tests ${sources})
-target_link_libraries(blend_tests PRIVATE ${DEIXIS_TEST_LIBS} deixis_inverse_blending deixis_test_support
-                                          $<TARGET_NAME_IF_EXISTS:deixis_blend_source>
+target_link_libraries(blend_tests PRIVATE ${DEIXIS_TEST_LIBS} deixis_ops deixis_inverse_blending deixis_test_support
                                           GTest::gtest_main GTest::gmock)
-if(TARGET inverse_blending)
-  add_dependencies(blend_tests inverse_blending)
-endif()
+add_dependencies(blend_tests inverse_blending ik mirror)
 gtest_discover_tests(blend_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 
 # tests/bench (globbed *_bench.cpp, added before this folder) may hold blend_bench.

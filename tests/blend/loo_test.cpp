@@ -1,18 +1,41 @@
 // Leave-one-out evaluation: on a synthetic cluster, and on the Bandai motion capture
 // (raise-up-right-hand, 5 examples, no fingers) imported through the gesture database, in
-// metres and in centimetres.
+// metres and in centimetres; and the operation blend.loo through the plugin host against the
+// library's own results.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "deixis/asset/bvh_import.hpp"
 #include "deixis/gesture/database.hpp"
-#include "deixis/inverse_blending/cluster_source.hpp"
 #include "deixis/inverse_blending/evaluation.hpp"
+#include "deixis/ops/blend.hpp"
+#include "deixis/ops/cluster_source.hpp"
+#include "deixis/ops/summary.hpp"
 #include "synthetic.hpp"
 
 namespace dx::blend {
 namespace {
+
+using ops::ClusterSource;
+using ops::summarize;
+
+// A host with the built plugins (blend.loo, motion.mirror, ik.arm) and nothing else.
+std::unique_ptr<PluginHost> built_plugins() {
+  PluginHostOptions options;
+  options.extra_paths = {DEIXIS_PLUGIN_DIR};
+  options.use_environment = false;
+  options.use_default_dir = false;
+  auto host = std::make_unique<PluginHost>(options);
+  EXPECT_TRUE(host->load_all().ok());
+  return host;
+}
+
+ArmJoints library_arm(const ops::BlendArm& a) {
+  ArmJoints arm{a.clavicle, a.upper_arm, a.forearm, a.hand, a.pointer_base, a.pointer_tip, a.head};
+  arm.hand_axis = a.hand_axis;
+  return arm;
+}
 
 TEST(LeaveOneOut, EveryMethodScoresEveryExample) {
   const auto data = test::make_cluster(8);
@@ -88,7 +111,7 @@ std::unique_ptr<ClusterSource> import_bandai(float scale, const std::string& db_
   auto cluster = db->load_cluster("raise");
   EXPECT_TRUE(cluster.ok()) << (cluster.ok() ? "" : cluster.error().message);
   if (!cluster) return nullptr;
-  auto source = make_cluster_source(std::move(*cluster));
+  auto source = ops::make_cluster_source(*built_plugins(), "test", std::move(*cluster));
   EXPECT_TRUE(source.ok()) << (source.ok() ? "" : source.error().message);
   return source ? std::move(*source) : nullptr;
 }
@@ -96,8 +119,8 @@ std::unique_ptr<ClusterSource> import_bandai(float scale, const std::string& db_
 std::map<std::string, MethodScores> run_loo(const ClusterSource& s) {
   LeaveOneOutJob job;
   job.skeleton = &s.cluster.skeleton;
-  job.arm = s.joints;
-  job.motions = s.motion_pointers();
+  job.arm = library_arm(s.joints);
+  for (const Motion& m : s.motions) job.motions.push_back(&m);
   job.stroke_frame = s.cluster.stroke_frame;
   job.compare_joints = s.compare_joints;
   job.distance = 2.0f * s.units_per_metre;
@@ -114,7 +137,7 @@ TEST(LeaveOneOutBandai, InverseBlendingBeatsIkOnlyAndNearestIk) {
   if (bandai_files().size() < 5) GTEST_SKIP() << "Bandai BVH files not found under " << DEIXIS_SHARED_DATA_DIR << "/bvh/bandai";
   const auto source = import_bandai(0.01f, "blend_loo_m.db");
   ASSERT_TRUE(source);
-  EXPECT_FALSE(source->joints.has_finger());
+  EXPECT_LT(source->joints.pointer_base, 0) << "no fingers";
   EXPECT_EQ(source->units_per_metre, 1.0f);
   EXPECT_GE(source->compare_joints.size(), 6u);
   auto scores = run_loo(*source);
@@ -143,6 +166,70 @@ TEST(LeaveOneOutBandai, CentimetresGiveTheSameAnglesAndMillimetres) {
                 0.05 + 1e-3 * summarize(m[method].final_error_mm).median)
         << method;
   }
+}
+
+// The synthetic cluster as the host-side source blend.loo takes.
+std::unique_ptr<ClusterSource> synthetic_source(const test::SyntheticCluster& data) {
+  auto s = std::make_unique<ClusterSource>();
+  s->cluster.skeleton = data.skeleton;
+  s->cluster.stroke_frame = data.stroke_frame;
+  s->cluster.frame_count = data.motions[0].frame_count();
+  s->motions = data.motions;
+  const ArmJoints& a = data.arm;
+  s->joints = {a.clavicle, a.upper_arm, a.forearm, a.hand, a.pointer_base, a.pointer_tip, a.head, a.hand_axis};
+  s->compare_joints = {test::kClavicle, test::kUpperArm, test::kForearm, test::kHand, test::kSpine, test::kHead};
+  return s;
+}
+
+void expect_same_scores(const std::vector<ops::LooScores>& abi, std::map<std::string, MethodScores>& direct) {
+  ASSERT_EQ(abi.size(), std::size(kLooMethods));
+  for (size_t m = 0; m < abi.size(); ++m) {
+    const ops::LooScores& a = abi[m];
+    EXPECT_EQ(a.method, kLooMethods[m]);
+    const MethodScores& d = direct[a.method];
+    ASSERT_EQ(a.rms_deg.size(), d.rms_deg.size()) << a.method;
+    for (size_t k = 0; k < a.rms_deg.size(); ++k) {
+      EXPECT_NEAR(a.rms_deg[k], d.rms_deg[k], 1e-4 + 1e-5 * d.rms_deg[k]) << a.method << " example " << k;
+      EXPECT_NEAR(a.stroke_rms_deg[k], d.stroke_rms_deg[k], 1e-4 + 1e-5 * d.stroke_rms_deg[k]) << a.method;
+      EXPECT_NEAR(a.final_error_mm[k], d.final_error_mm[k], 1e-4 + 1e-5 * d.final_error_mm[k]) << a.method;
+    }
+    EXPECT_EQ(a.not_ok, d.failed) << a.method;
+  }
+}
+
+TEST(LeaveOneOutOperation, MatchesTheLibraryOnASyntheticCluster) {
+  const auto data = test::make_cluster(6);
+  const auto source = synthetic_source(data);
+  auto direct = run_loo(*source);
+  const auto host = built_plugins();
+  auto abi = ops::run_loo(*host, "test", *source, {2.0f, ops::IkChoice::Builtin});
+  ASSERT_TRUE(abi.ok()) << abi.error().message;
+  expect_same_scores(*abi, direct);
+}
+
+TEST(LeaveOneOutOperation, MatchesTheLibraryOnBandai) {
+  if (bandai_files().size() < 5) GTEST_SKIP() << "Bandai BVH files not found under " << DEIXIS_SHARED_DATA_DIR << "/bvh/bandai";
+  const auto source = import_bandai(0.01f, "blend_loo_abi.db");
+  ASSERT_TRUE(source);
+  auto direct = run_loo(*source);
+  const auto host = built_plugins();
+  auto abi = ops::run_loo(*host, "test", *source, {2.0f * source->units_per_metre, ops::IkChoice::Builtin});
+  ASSERT_TRUE(abi.ok()) << abi.error().message;
+  expect_same_scores(*abi, direct);
+}
+
+TEST(LeaveOneOutOperation, MissingOperationNamesTheCommandAndTheSearchPath) {
+  const auto data = test::make_cluster(4);
+  const auto source = synthetic_source(data);
+  PluginHostOptions options;
+  options.extra_paths = {DEIXIS_TEST_BINARY_DIR};
+  options.use_environment = false;
+  options.use_default_dir = false;
+  PluginHost empty(options);
+  auto r = ops::run_loo(empty, "eval loo", *source, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, std::string("eval loo needs the operation 'blend.loo'; no plugin on the search path "
+                                           "provides it (searched: ") + DEIXIS_TEST_BINARY_DIR + ")");
 }
 
 }  // namespace

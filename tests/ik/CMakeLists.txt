@@ -1,4 +1,7 @@
 # ik_tests: the arm IK solver (deixis_ik) and the `ik` plugin.
+if(NOT TARGET deixis_ik)  # -DDEIXIS_BUILD_PLUGINS=OFF
+  return()
+endif()
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 if(NOT sources)
   return()

@@ -1,4 +1,7 @@
 # mirror_tests: motion mirroring (deixis_mirror) and the `mirror` plugin.
+if(NOT TARGET deixis_mirror)  # -DDEIXIS_BUILD_PLUGINS=OFF
+  return()
+endif()
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 if(NOT sources)
   return()

@@ -3,6 +3,8 @@
 //       random targets in the arm's frontal workspace; errors, reachability, solve time.
 //   eval loo --db FILE --cluster NAME [--distance M] [--ik SOLVER] [--json]
 //       leave-one-out on the cluster's examples against four baselines.
+// Both go through the plugin host: eval point loops over "blend.inverse", eval loo calls
+// "blend.loo"; summaries are computed here.
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -10,15 +12,17 @@
 #include <nlohmann/json.hpp>
 
 #include "deixis/app/command.hpp"
-#include "deixis/inverse_blending/cluster_source.hpp"
-#include "deixis/inverse_blending/evaluation.hpp"
-#include "deixis/inverse_blending/limited_ik.hpp"
+#include "deixis/ops/blend.hpp"
+#include "deixis/ops/cluster_source.hpp"
+#include "deixis/ops/operation.hpp"
+#include "deixis/ops/summary.hpp"
 
 namespace dx::app {
 namespace {
 
-using blend::ClusterSource;
-using blend::Summary;
+using ops::ClusterSource;
+using ops::Summary;
+using ops::summarize;
 
 int fail(const std::string& message, int code = kExitFailed) {
   print_error(message);
@@ -31,12 +35,28 @@ nlohmann::ordered_json summary_json(const Summary& s, bool with_mean = false) {
   return j;
 }
 
-Result<blend::ArmIkSolver> choose_ik(const std::string& name, const ClusterSource& source) {
-  if (name == "builtin") return blend::ArmIkSolver{};
-  if (name == "limits" || name == "nolimits")
-    return blend::make_limited_ik_solver(source.cluster.skeleton, source.joints, name == "limits");
-  if (name == "auto") return blend::ArmIkSolver{};  // see point.cpp
-  return make_error("--ik '{}': expected auto, builtin, limits or nolimits", name);
+// What both evaluations start from: the IK choice, the plugins and the cluster.
+struct EvalSetup {
+  ops::IkChoice ik = ops::IkChoice::Builtin;
+  std::unique_ptr<PluginHost> host;
+  std::unique_ptr<ClusterSource> source;
+};
+
+// An error (exit code in `code`) or the set-up; `command` names the caller, `op` the operation it needs.
+Result<EvalSetup> set_up(const std::string& command, const char* op, const std::string& ik, const std::string& db,
+                         const std::string& cluster, const AppContext& context, int* code) {
+  EvalSetup setup;
+  *code = kExitUsage;
+  auto choice = ops::parse_ik(ik);
+  if (!choice) return choice.error();
+  setup.ik = *choice;
+  *code = kExitFailed;
+  setup.host = ops::open_plugins(context.executable_dir, context.options.plugin_paths);
+  if (auto found = ops::require_operation(*setup.host, command, op); !found) return found.error();
+  auto source = ops::load_cluster_source(*setup.host, command, resolve_content_path(db), cluster);
+  if (!source) return source.error();
+  setup.source = std::move(*source);
+  return setup;
 }
 
 // The frontal workspace of one arm, seen from its shoulder: azimuth from 30 deg across the body
@@ -58,17 +78,15 @@ struct EvalPointJob {
   unsigned seed = 1;
   bool json = false;
 
-  int Run() const {
+  int Run(const AppContext& context) const {
     if (targets < 1) return fail("--targets must be at least 1", kExitUsage);
-    auto source = blend::load_cluster_source(resolve_content_path(db), cluster);
-    if (!source) return fail(source.error().message);
-    const ClusterSource& s = **source;
-    blend::SolveOptions options;
-    options.units_per_metre = s.units_per_metre;
-    options.tip_offset = s.tip_offset;
-    auto solver = choose_ik(ik, s);
-    if (!solver) return fail(solver.error().message, kExitUsage);
-    options.ik = *solver;
+    int code = kExitFailed;
+    auto setup = set_up("eval point", "blend.inverse", ik, db, cluster, context, &code);
+    if (!setup) return fail(setup.error().message, code);
+    const ClusterSource& s = *setup->source;
+    const ops::BlendClient client(*setup->host, "eval point", s);
+    ops::BlendRequest request;
+    request.ik = setup->ik;
 
     const Workspace ws;
     const float side = s.arm == Arm::kLeft ? 1.0f : -1.0f;  // +X is the character's left
@@ -83,13 +101,13 @@ struct EvalPointJob {
       const float az = radians(side * azimuth(rng));
       const float el = radians(elevation(rng));
       const glm::vec3 dir(std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el));
-      const glm::vec3 target = s.prepared.shoulder_at_stroke + distance(rng) * s.units_per_metre * dir;
-      auto r = blend::solve(s.prepared, target, options);
+      request.target = s.shoulder_at_stroke + distance(rng) * s.units_per_metre * dir;
+      auto r = client.solve(request);
       if (!r) return fail(r.error().message);
       solve_ms.push_back(r->solve_ms);
       solve_cpu_ms.push_back(r->solve_cpu_ms);
-      if (r->status != blend::SolveStatus::Ok) {
-        ++failures[blend::to_string(r->status)];
+      if (!r->ok()) {
+        ++failures[ops::blend_status_name(r->status)];
         continue;
       }
       ++reachable;
@@ -100,19 +118,19 @@ struct EvalPointJob {
     }
     nlohmann::ordered_json out{{"targets", targets},
                                {"reachable", reachable},
-                               {"final_error_mm", summary_json(blend::summarize(final_mm))},
-                               {"final_error_deg", summary_json(blend::summarize(final_deg))},
-                               {"blend_error_mm", summary_json(blend::summarize(blend_mm))},
-                               {"iterations", summary_json(blend::summarize(iterations))},
-                               {"solve_ms", summary_json(blend::summarize(solve_ms))},
-                               {"solve_cpu_ms", summary_json(blend::summarize(solve_cpu_ms))},
+                               {"final_error_mm", summary_json(summarize(final_mm))},
+                               {"final_error_deg", summary_json(summarize(final_deg))},
+                               {"blend_error_mm", summary_json(summarize(blend_mm))},
+                               {"iterations", summary_json(summarize(iterations))},
+                               {"solve_ms", summary_json(summarize(solve_ms))},
+                               {"solve_cpu_ms", summary_json(summarize(solve_cpu_ms))},
                                {"examples", s.motions.size()},
                                {"frames", s.cluster.frame_count}};
     if (json) {
       std::printf("%s\n", out.dump(2).c_str());
     } else {
-      const Summary fe = blend::summarize(final_mm), sm = blend::summarize(solve_ms),
-                    cpu = blend::summarize(solve_cpu_ms);
+      const Summary fe = summarize(final_mm), sm = summarize(solve_ms),
+                    cpu = summarize(solve_cpu_ms);
       std::printf("%d targets, %d reachable (%.1f%%) with cluster %s (%zu examples, %s arm)\n", targets, reachable,
                   100.0 * reachable / targets, s.cluster.name.c_str(), s.motions.size(), arm_name(s.arm));
       for (const auto& [status, count] : failures) std::printf("  %s: %d\n", status.c_str(), count);
@@ -131,35 +149,22 @@ struct EvalLooJob {
   float distance_m = 2.0f;
   bool json = false;
 
-  int Run() const {
+  int Run(const AppContext& context) const {
     if (!(distance_m > 0.0f)) return fail("--distance must be positive (metres)", kExitUsage);
-    auto source = blend::load_cluster_source(resolve_content_path(db), cluster);
-    if (!source) return fail(source.error().message);
-    const ClusterSource& s = **source;
-    blend::LeaveOneOutJob job;
-    job.skeleton = &s.cluster.skeleton;
-    job.arm = s.joints;
-    job.motions = s.motion_pointers();
-    job.stroke_frame = s.cluster.stroke_frame;
-    job.compare_joints = s.compare_joints;
-    job.distance = distance_m * s.units_per_metre;
-    job.options.units_per_metre = s.units_per_metre;
-    job.options.tip_offset = s.tip_offset;
-    auto solver = choose_ik(ik, s);
-    if (!solver) return fail(solver.error().message, kExitUsage);
-    job.options.ik = *solver;
-    std::map<std::string, blend::MethodScores> scores;
-    job.out = &scores;
-    if (Status st = job.Run(); !st) return fail("cluster '" + cluster + "': " + st.message());
+    int code = kExitFailed;
+    auto setup = set_up("eval loo", "blend.loo", ik, db, cluster, context, &code);
+    if (!setup) return fail(setup.error().message, code);
+    const ClusterSource& s = *setup->source;
+    auto scores = ops::run_loo(*setup->host, "eval loo", s, {distance_m * s.units_per_metre, setup->ik});
+    if (!scores) return fail("cluster '" + cluster + "': " + scores.error().message);
 
     nlohmann::ordered_json methods;
-    for (const char* name : blend::kLooMethods) {
-      const blend::MethodScores& m = scores[name];
-      methods[name] = {{"rms_deg", summary_json(blend::summarize(m.rms_deg), true)},
-                       {"stroke_rms_deg", summary_json(blend::summarize(m.stroke_rms_deg), true)},
-                       {"final_error_mm", summary_json(blend::summarize(m.final_error_mm), true)},
-                       {"solve_ms", summary_json(blend::summarize(m.solve_ms), true)},
-                       {"not_ok", m.failed}};
+    for (const ops::LooScores& m : *scores) {
+      methods[m.method] = {{"rms_deg", summary_json(summarize(m.rms_deg), true)},
+                       {"stroke_rms_deg", summary_json(summarize(m.stroke_rms_deg), true)},
+                       {"final_error_mm", summary_json(summarize(m.final_error_mm), true)},
+                       {"solve_ms", summary_json(summarize(m.solve_ms), true)},
+                       {"not_ok", m.not_ok}};
     }
     nlohmann::ordered_json out{{"examples", s.motions.size()},
                                {"distance_m", distance_m},
@@ -171,11 +176,10 @@ struct EvalLooJob {
       std::printf("leave-one-out on %zu examples of %s, targets %.2f m along each finger ray\n", s.motions.size(),
                   s.cluster.name.c_str(), distance_m);
       std::printf("  %-18s %10s %12s %14s %10s\n", "method", "rms_deg", "stroke_rms", "final_err_mm", "solve_ms");
-      for (const char* name : blend::kLooMethods) {
-        const blend::MethodScores& m = scores[name];
-        std::printf("  %-18s %10.3f %12.3f %14.4f %10.3f\n", name, blend::summarize(m.rms_deg).median,
-                    blend::summarize(m.stroke_rms_deg).median, blend::summarize(m.final_error_mm).median,
-                    blend::summarize(m.solve_ms).median);
+      for (const ops::LooScores& m : *scores) {
+        std::printf("  %-18s %10.3f %12.3f %14.4f %10.3f\n", m.method.c_str(), summarize(m.rms_deg).median,
+                    summarize(m.stroke_rms_deg).median, summarize(m.final_error_mm).median,
+                    summarize(m.solve_ms).median);
       }
       std::printf("  (medians over the left-out examples)\n");
     }
@@ -195,7 +199,7 @@ void setup_eval(CLI::App& root, AppContext& context) {
   p->add_option("--seed", point->seed, "Random seed")->capture_default_str();
   p->add_option("--ik", point->ik, "Arm IK: auto, builtin, limits or nolimits")->capture_default_str();
   p->add_flag("--json", point->json, "Print JSON");
-  p->callback([point, &context] { context.exit_code = point->Run(); });
+  p->callback([point, &context] { context.exit_code = point->Run(context); });
 
   auto loo = std::make_shared<EvalLooJob>();
   CLI::App* l = eval->add_subcommand("loo", "Leave-one-out against baselines on real examples");
@@ -205,7 +209,7 @@ void setup_eval(CLI::App& root, AppContext& context) {
       ->capture_default_str();
   l->add_option("--ik", loo->ik, "Arm IK: auto, builtin, limits or nolimits")->capture_default_str();
   l->add_flag("--json", loo->json, "Print JSON");
-  l->callback([loo, &context] { context.exit_code = loo->Run(); });
+  l->callback([loo, &context] { context.exit_code = loo->Run(context); });
 }
 
 }  // namespace

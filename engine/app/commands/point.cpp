@@ -1,5 +1,6 @@
 // `deixis point`: synthesize a pointing gesture towards a target by inverse blending of a
-// demonstrated cluster (plugins/inverse_blending, docs/inverse_blending.md).
+// demonstrated cluster, through the operation "blend.inverse" of the plugin host (and
+// "motion.mirror" for the other arm, "ik.arm" for --ik limits|nolimits); docs/inverse_blending.md.
 //   point (--scenario FILE --target OBJECT | --at X,Y,Z) [--db FILE] [--cluster NAME]
 //         [--arm auto|right|left] [--origin shoulder|eyes] [--cone DEG] [--ik SOLVER]
 //         [--json] [--out FILE.glb] [--render FILE.png]
@@ -14,9 +15,11 @@
 
 #include "deixis/app/command.hpp"
 #include "deixis/asset/gltf_export.hpp"
+#include "deixis/anim/fk.hpp"
 #include "deixis/asset/gltf_import.hpp"
-#include "deixis/inverse_blending/cluster_source.hpp"
-#include "deixis/inverse_blending/limited_ik.hpp"
+#include "deixis/ops/blend.hpp"
+#include "deixis/ops/cluster_source.hpp"
+#include "deixis/ops/operation.hpp"
 
 #include "deixis/asset/scenario.hpp"
 
@@ -31,10 +34,8 @@
 namespace dx::app {
 namespace {
 
-using blend::ArmIkSolver;
-using blend::ClusterSource;
-using blend::SolveOptions;
-using blend::SolveResult;
+using ops::BlendOutcome;
+using ops::ClusterSource;
 
 struct PointJob {
   std::string scenario = "content/scenarios/default.json";
@@ -50,6 +51,8 @@ struct PointJob {
   std::string out;
   std::string render;
   bool json = false;
+  std::string executable_dir;              // where the default plugin folder is
+  std::vector<std::string> plugin_paths;   // --plugin-path
 
   int Run() const;
 };
@@ -107,21 +110,11 @@ Result<TargetInfo> resolve_target(const PointJob& job) {
   return info;
 }
 
-Result<ArmIkSolver> choose_ik(const std::string& name, const ClusterSource& source) {
-  if (name == "builtin") return ArmIkSolver{};
-  if (name == "limits" || name == "nolimits") return blend::make_limited_ik_solver(source.cluster.skeleton, source.joints, name == "limits");
-  // auto: the built-in solver. (The ik plugin's solver gave large joint changes on the Bandai
-  // skeleton in eval loo; until that is understood it is opt-in.)
-  if (name == "auto") return ArmIkSolver{};
-  return make_error("--ik '{}': expected auto, builtin, limits or nolimits", name);
-}
-
-
-nlohmann::ordered_json result_json(const SolveResult& r, const ClusterSource& source) {
+nlohmann::ordered_json result_json(const BlendOutcome& r, const ClusterSource& source) {
   nlohmann::ordered_json weights = nlohmann::ordered_json::array();
   for (size_t i = 0; i < r.weights.size(); ++i)
     if (r.weights[i] > 0.0f) weights.push_back({{"example", source.example_names[i]}, {"weight", r.weights[i]}});
-  return {{"status", blend::to_string(r.status)},
+  return {{"status", ops::blend_status_name(r.status)},
           {"reason", r.reason},
           {"arm", arm_name(source.arm)},
           {"cluster", source.cluster.name},
@@ -137,7 +130,7 @@ nlohmann::ordered_json result_json(const SolveResult& r, const ClusterSource& so
 }
 
 Status write_gesture(const std::string& path, const std::string& character, const ClusterSource& source,
-                     const SolveResult& result) {
+                     const BlendOutcome& result) {
   // The character's meshes come along when its skeleton is the cluster's (same joint count);
   // else the file holds the skeleton and the animation only.
   std::optional<Model> model;
@@ -156,7 +149,7 @@ Status write_gesture(const std::string& path, const std::string& character, cons
 #if DEIXIS_POINT_HAS_RENDER
 // Draws the stroke frame on the scenario's stage: the character in the IK-corrected stroke
 // posture, the cone (apex, axis, half-angle used), the finger ray and the target marker.
-Status render_stroke(const PointJob& job, const ClusterSource& source, const SolveResult& result, const TargetInfo& target) {
+Status render_stroke(const PointJob& job, const ClusterSource& source, const BlendOutcome& result, const TargetInfo& target) {
   render::RendererOptions options;
   options.width = 960;
   options.height = 720;
@@ -175,7 +168,7 @@ Status render_stroke(const PointJob& job, const ClusterSource& source, const Sol
   if (joints != skeleton.size())
     return make_error("the character has {} joints, the cluster's skeleton {}: it cannot show this gesture", joints,
                       skeleton.size());
-  character.joint_model = model_matrices(skeleton, result.motion.frame(source.cluster.stroke_frame));
+  character.joint_model = model_matrices(skeleton, result.motion.frame(source.stroke_frame()));
   const glm::mat4& to_world = character.transform;
   auto world = [&](const glm::vec3& p) { return glm::vec3(to_world * glm::vec4(p, 1.0f)); };
   auto world_dir = [&](const glm::vec3& d) { return glm::normalize(glm::mat3(to_world) * d); };
@@ -214,19 +207,19 @@ int PointJob::Run() const {
   if (arm == "right") wanted = Arm::kRight;
   if (arm == "left") wanted = Arm::kLeft;
   if (arm == "auto") wanted = model_target_m.x > 0.0f ? Arm::kLeft : Arm::kRight;
-  auto source = blend::load_cluster_source(resolve_content_path(db), cluster, wanted);
+  auto ik_choice = ops::parse_ik(ik);
+  if (!ik_choice) return fail(ik_choice.error().message, kExitUsage);
+  const auto host = ops::open_plugins(executable_dir, plugin_paths);
+  if (auto op = ops::require_operation(*host, "point", "blend.inverse"); !op) return fail(op.error().message);
+  auto source = ops::load_cluster_source(*host, "point", resolve_content_path(db), cluster, wanted);
   if (!source) return fail(source.error().message);
 
-  SolveOptions options;
-  options.units_per_metre = (*source)->units_per_metre;
-  options.origin = origin == "eyes" ? blend::ConeOrigin::Eyes : blend::ConeOrigin::Shoulder;
-  options.cone_half_angle_deg = cone_deg;
-  options.tip_offset = (*source)->tip_offset;
-  auto solver = choose_ik(ik, **source);
-  if (!solver) return fail(solver.error().message, kExitUsage);
-  options.ik = *solver;
-  const glm::vec3 model_target = model_target_m * options.units_per_metre;
-  auto result = blend::solve((*source)->prepared, model_target, options);
+  ops::BlendRequest request;
+  request.target = model_target_m * (*source)->units_per_metre;
+  request.eyes = origin == "eyes";
+  request.cone_half_angle_deg = cone_deg;
+  request.ik = *ik_choice;
+  auto result = ops::BlendClient(*host, "point", **source).solve(request);
   if (!result) return fail(result.error().message);
 
   if (!out.empty()) {
@@ -242,7 +235,7 @@ int PointJob::Run() const {
   } else {
     std::printf("%s with the %s arm (%s%s): %s\n", target_info->object.empty() ? "point" : ("point at " + target_info->object).c_str(),
                 arm_name((*source)->arm), (*source)->cluster.name.c_str(), (*source)->mirrored ? ", mirrored" : "",
-                blend::to_string(result->status));
+                ops::blend_status_name(result->status));
     if (!result->reason.empty()) std::printf("  %s\n", result->reason.c_str());
     std::printf("  weights:");
     for (size_t i = 0; i < result->weights.size(); ++i)
@@ -252,7 +245,7 @@ int PointJob::Run() const {
                 result->iterations, result->blend_error_mm, result->blend_error_deg, result->final_error_mm,
                 result->final_error_deg, result->max_correction_deg, result->solve_ms);
   }
-  return result->status == blend::SolveStatus::Ok ? kExitOk : kExitFailed;
+  return result->ok() ? kExitOk : kExitFailed;
 }
 
 void setup_point(CLI::App& root, AppContext& context) {
@@ -271,7 +264,11 @@ void setup_point(CLI::App& root, AppContext& context) {
   cmd->add_option("--out", job->out, "Write the gesture as a glTF animation (.glb/.gltf)");
   cmd->add_option("--render", job->render, "Draw the stroke frame with cone and finger ray (PNG)");
   cmd->add_flag("--json", job->json, "Print the result as JSON");
-  cmd->callback([job, &context] { context.exit_code = job->Run(); });
+  cmd->callback([job, &context] {
+    job->executable_dir = context.executable_dir;
+    job->plugin_paths = context.options.plugin_paths;
+    context.exit_code = job->Run();
+  });
 }
 
 }  // namespace

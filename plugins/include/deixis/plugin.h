@@ -352,13 +352,31 @@ typedef struct dx_mirror_result {
   uint32_t pair_count;            /* left/right joint pairs found */
 } dx_mirror_result;
 
-/* "blend.inverse" (plugins/inverse_blending, version 1): inverse blending of a pointing
+/* "blend.inverse" (plugins/inverse_blending, version 2): inverse blending of a pointing
  * gesture cluster towards a target (docs/inverse_blending.md). The examples are time-aligned
  * (equal frame counts, one stroke frame); the result is the synthesized motion, corrected by
- * IK at the stroke and faded, plus the weights and errors. Skeleton units throughout. */
+ * IK at the stroke and faded, plus the weights and errors. Skeleton units throughout.
+ * Version 2 appended fields to both structs (marked "since 2"); a version-1 caller's smaller
+ * struct_size (DX_BLEND_INVERSE_ARGS_V1_SIZE, DX_BLEND_INVERSE_RESULTS_V1_SIZE) is accepted and
+ * the appended fields are then neither read nor written. */
 #define DX_BLEND_OK 0u
 #define DX_BLEND_UNREACHABLE 1u
 #define DX_BLEND_INSUFFICIENT_EXAMPLES 2u
+
+/* The arm IK of the final correction and the weight iteration (args.ik_solver). */
+#define DX_BLEND_IK_BUILTIN 0u    /* the plugin's own closed-form solver keeping the swivel */
+#define DX_BLEND_IK_LIMITS 1u     /* "ik.arm" (found with dx_find_operation), humanoid limits */
+#define DX_BLEND_IK_NOLIMITS 2u   /* "ik.arm" without limits, keeping the reference swivel */
+
+typedef struct dx_ray { dx_vec3 origin; dx_vec3 direction; } dx_ray; /* direction unit */
+
+/* One step of the weight iteration. */
+typedef struct dx_blend_iteration {
+  float pointing_error_mm;        /* plain blend of this iteration */
+  float pointing_error_deg;
+  float posture_error_deg;        /* RMS angle between the blended arm and the IK arm */
+  float weight_change;            /* L1 change of the weights after this iteration */
+} dx_blend_iteration;
 
 typedef struct dx_blend_inverse_args {
   uint32_t struct_size;
@@ -375,7 +393,12 @@ typedef struct dx_blend_inverse_args {
   uint32_t origin;                /* 0: shoulder, 1: eyes (head) */
   float tip_offset;               /* < 0: automatic (see docs) */
   uint32_t max_iterations;        /* 0: 8 */
+  /* since 2 */
+  uint32_t ik_solver;             /* DX_BLEND_IK_*; 0 (builtin) for version-1 callers */
+  dx_vec3 hand_axis;              /* no finger: pointing axis in the hand's frame; zero: the
+                                   * forearm->hand bone axis (what version-1 callers get) */
 } dx_blend_inverse_args;
+#define DX_BLEND_INVERSE_ARGS_V1_SIZE offsetof(dx_blend_inverse_args, ik_solver)
 
 typedef struct dx_blend_inverse_results {
   uint32_t struct_size;
@@ -390,7 +413,58 @@ typedef struct dx_blend_inverse_results {
   float final_error_mm, final_error_deg;
   float max_correction_deg;
   float solve_ms;
+  /* since 2 */
+  float solve_cpu_ms;             /* the solving thread's CPU time */
+  dx_vec3 cone_apex;              /* model space */
+  dx_vec3 cone_axis;              /* unit, apex towards the target */
+  dx_ray final_ray;               /* finger ray of the synthesized motion at the stroke */
+  dx_blend_iteration* history;    /* caller-owned, history_capacity entries, may be NULL */
+  uint32_t history_capacity;
+  uint32_t history_count;         /* written: entries filled (min of iterations, capacity) */
+  dx_ray* frame_rays;             /* caller-owned, motion.frame_capacity entries, may be NULL:
+                                   * the finger ray at every frame of the synthesized motion */
 } dx_blend_inverse_results;
+#define DX_BLEND_INVERSE_RESULTS_V1_SIZE offsetof(dx_blend_inverse_results, solve_cpu_ms)
+
+/* "blend.loo" (plugins/inverse_blending, version 1): leave-one-out evaluation of inverse
+ * blending against four baselines (docs/inverse_blending.md, `deixis eval loo`). For each
+ * example k, every method synthesizes from the other examples towards the point `distance`
+ * along k's finger ray at the stroke, and is scored against k. The caller owns the score
+ * arrays: method_capacity entries of dx_blend_loo_scores, each array example_count floats;
+ * summaries (median, p99...) are the caller's business. */
+#define DX_BLEND_LOO_METHOD_COUNT 5u  /* inverse_blending, ik_only, nearest_ik, knn_ik, coordinate_search */
+
+typedef struct dx_blend_loo_args {
+  uint32_t struct_size;
+  dx_skeleton_view skeleton;
+  uint32_t example_count;         /* at least 3 */
+  const dx_motion_view* examples; /* time-aligned */
+  uint32_t stroke_frame;
+  int32_t clavicle, upper_arm, forearm, hand, pointer_base, pointer_tip, head; /* as blend.inverse */
+  float units_per_metre;          /* 0: 1 */
+  float tip_offset;               /* < 0: automatic */
+  uint32_t ik_solver;             /* DX_BLEND_IK_* */
+  dx_vec3 hand_axis;              /* as blend.inverse */
+  uint32_t compare_joint_count;
+  const int32_t* compare_joints;  /* joints whose angles are compared (arm, spine, head) */
+  float distance;                 /* skeleton units along each example's finger ray */
+} dx_blend_loo_args;
+
+typedef struct dx_blend_loo_scores {
+  char method[32];                /* written: e.g. "inverse_blending" */
+  float* rms_deg;                 /* caller-owned, example_count entries each: joint-angle RMS */
+  float* stroke_rms_deg;          /*   the same at the stroke frame */
+  float* final_error_mm;          /*   finger ray to target at the stroke */
+  float* solve_ms;                /*   wall clock */
+  uint32_t not_ok;                /* written: results whose status was not DX_BLEND_OK */
+} dx_blend_loo_scores;
+
+typedef struct dx_blend_loo_results {
+  uint32_t struct_size;
+  uint32_t method_capacity;       /* entries in methods; at least DX_BLEND_LOO_METHOD_COUNT */
+  dx_blend_loo_scores* methods;   /* caller-owned */
+  uint32_t method_count;          /* written */
+} dx_blend_loo_results;
 
 #ifdef __cplusplus
 } /* extern "C" */

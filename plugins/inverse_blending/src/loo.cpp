@@ -38,24 +38,6 @@ float blend_pointing_error(const PreparedCluster& cluster, const glm::vec3& targ
 
 }  // namespace
 
-Summary summarize(std::vector<double> values) {
-  Summary s;
-  s.count = values.size();
-  if (values.empty()) return s;
-  std::sort(values.begin(), values.end());
-  auto quantile = [&](double q) {
-    const double pos = q * double(values.size() - 1);
-    const size_t lo = static_cast<size_t>(std::floor(pos));
-    const size_t hi = std::min(lo + 1, values.size() - 1);
-    return values[lo] + (pos - double(lo)) * (values[hi] - values[lo]);
-  };
-  s.median = quantile(0.5);
-  s.p99 = quantile(0.99);
-  s.max = values.back();
-  s.mean = std::accumulate(values.begin(), values.end(), 0.0) / double(values.size());
-  return s;
-}
-
 double frame_rms_deg(const Motion& a, const Motion& b, std::span<const int> joints, size_t frame) {
   double sum = 0.0;
   const auto ra = a.frame_rotations(frame);

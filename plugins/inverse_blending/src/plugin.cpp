@@ -1,154 +1,280 @@
-// The inverse_blending plugin module: registers "blend.inverse" (plugins/include/deixis/plugin.h).
+// The inverse_blending plugin module: registers "blend.inverse" (version 2) and "blend.loo"
+// (plugins/include/deixis/plugin.h). The arm IK is the plugin's own solver, or the operation
+// "ik.arm" of whichever plugin provides it, found with dx_find_operation at call time.
 #include <deixis/plugin.h>
+#include <deixis/plugin_helpers.hpp>
 
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <new>
+#include <stdexcept>
 
+#include "deixis/inverse_blending/evaluation.hpp"
 #include "deixis/inverse_blending/inverse_blending.hpp"
 
 namespace {
 
-struct PluginState {
-  dx_host host = nullptr;
-};
+using dx::blend::ArmIkOutcome;
+using dx::blend::ArmIkRequest;
+using dx::blend::ArmIkSolver;
 
-void write_error(char* error, size_t capacity, const std::string& message) {
-  if (error && capacity > 0) std::snprintf(error, capacity, "%s", message.c_str());
-}
+struct PluginState {
+  dx::plugin::Host host;
+};
 
 glm::vec3 to_glm(const dx_vec3& v) { return {v.x, v.y, v.z}; }
 glm::quat to_glm(const dx_quat& q) { return glm::quat(q.w, q.x, q.y, q.z); }
+dx_vec3 to_dx(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+dx_quat to_dx(const glm::quat& q) { return {q.x, q.y, q.z, q.w}; }
+dx_ray to_dx(const dx::blend::Ray& r) { return {to_dx(r.origin), to_dx(r.direction)}; }
 
-dx_result invoke_blend_inverse(void*, const void* args_ptr, void* results_ptr, char* error, size_t capacity) {
-  try {
-    const auto* args = static_cast<const dx_blend_inverse_args*>(args_ptr);
-    auto* results = static_cast<dx_blend_inverse_results*>(results_ptr);
-    if (!args || !results || args->struct_size < sizeof(dx_blend_inverse_args) ||
-        results->struct_size < sizeof(dx_blend_inverse_results)) {
-      write_error(error, capacity, "blend.inverse: args or results missing or too small (struct_size)");
-      return DX_INVALID_ARGUMENT;
-    }
-    const dx_skeleton_view& sv = args->skeleton;
-    if (sv.joint_count == 0 || !sv.parents || !sv.rest_translations || !sv.rest_rotations || !args->examples ||
-        args->example_count == 0) {
-      write_error(error, capacity, "blend.inverse: skeleton or examples missing");
-      return DX_INVALID_ARGUMENT;
-    }
-    dx::Skeleton skeleton;
-    for (uint32_t j = 0; j < sv.joint_count; ++j) {
-      skeleton.joint_names.push_back(sv.joint_names && sv.joint_names[j] ? sv.joint_names[j] : "joint" + std::to_string(j));
-      skeleton.parents.push_back(sv.parents[j]);
-      dx::Transform t;
-      t.translation = to_glm(sv.rest_translations[j]);
-      t.rotation = to_glm(sv.rest_rotations[j]);
-      if (sv.rest_scales) t.scale = to_glm(sv.rest_scales[j]);
-      skeleton.rest_local.push_back(t);
-    }
-    std::vector<dx::Motion> motions(args->example_count);
-    std::vector<const dx::Motion*> pointers;
-    for (uint32_t i = 0; i < args->example_count; ++i) {
-      const dx_motion_view& mv = args->examples[i];
-      if (mv.joint_count != sv.joint_count || !mv.rotations || !mv.root_translations) {
-        write_error(error, capacity, "blend.inverse: example " + std::to_string(i) + " does not match the skeleton");
-        return DX_INVALID_ARGUMENT;
-      }
-      dx::Motion& m = motions[i];
-      m.name = "example" + std::to_string(i);
-      m.frame_rate = mv.frame_rate;
-      m.resize(mv.frame_count, mv.joint_count);
-      for (uint32_t f = 0; f < mv.frame_count; ++f) m.root_translations[f] = to_glm(mv.root_translations[f]);
-      for (size_t k = 0; k < m.rotations.size(); ++k) m.rotations[k] = to_glm(mv.rotations[k]);
-      pointers.push_back(&m);
-    }
-    dx::blend::ArmJoints arm{args->clavicle, args->upper_arm, args->forearm, args->hand,
-                             args->pointer_base, args->pointer_tip, args->head};
-    auto prepared = dx::blend::prepare_cluster(skeleton, arm, pointers, args->stroke_frame, args->tip_offset);
-    if (!prepared) {
-      write_error(error, capacity, "blend.inverse: " + prepared.error().message);
-      return DX_INVALID_ARGUMENT;
-    }
-    dx::blend::SolveOptions options;
-    if (args->units_per_metre > 0.0f) options.units_per_metre = args->units_per_metre;
-    if (args->cone_half_angle_deg > 0.0f) options.cone_half_angle_deg = args->cone_half_angle_deg;
-    if (args->max_iterations > 0) options.max_iterations = static_cast<int>(args->max_iterations);
-    options.origin = args->origin == 1 ? dx::blend::ConeOrigin::Eyes : dx::blend::ConeOrigin::Shoulder;
-    options.tip_offset = args->tip_offset;
-    auto solved = dx::blend::solve(*prepared, to_glm(args->target), options);
-    if (!solved) {
-      write_error(error, capacity, "blend.inverse: " + solved.error().message);
-      return DX_INVALID_ARGUMENT;
-    }
-    const dx::blend::SolveResult& r = *solved;
-    const size_t frames = r.motion.frame_count();
-    dx_motion_buffer& out = results->motion;
-    if (out.frame_capacity < frames || out.joint_count != sv.joint_count || !out.rotations || !out.root_translations) {
-      write_error(error, capacity,
-                  "blend.inverse: motion buffer holds " + std::to_string(out.frame_capacity) + " frames, " +
-                      std::to_string(frames) + " needed");
-      return DX_BUFFER_TOO_SMALL;
-    }
-    for (size_t f = 0; f < frames; ++f) {
-      const glm::vec3 t = r.motion.root_translations[f];
-      out.root_translations[f] = {t.x, t.y, t.z};
-    }
-    for (size_t k = 0; k < r.motion.rotations.size(); ++k) {
-      const glm::quat q = r.motion.rotations[k];
-      out.rotations[k] = {q.x, q.y, q.z, q.w};
-    }
-    out.frame_count = static_cast<uint32_t>(frames);
-    out.frame_rate = r.motion.frame_rate;
-    if (results->weights)
-      for (uint32_t i = 0; i < args->example_count; ++i) results->weights[i] = r.weights[i];
-    results->status = static_cast<uint32_t>(r.status);
-    std::snprintf(results->reason, sizeof(results->reason), "%s", r.reason.c_str());
-    results->iterations = static_cast<uint32_t>(r.iterations);
-    results->cone_widened = r.cone_widened ? 1u : 0u;
-    results->cone_half_angle_deg = r.cone_half_angle_deg;
-    results->blend_error_mm = r.blend_error_mm;
-    results->blend_error_deg = r.blend_error_deg;
-    results->final_error_mm = r.final_error_mm;
-    results->final_error_deg = r.final_error_deg;
-    results->max_correction_deg = r.max_correction_deg;
-    results->solve_ms = static_cast<float>(r.solve_ms);
-    return DX_OK;
-  } catch (const std::bad_alloc&) {
-    write_error(error, capacity, "blend.inverse: out of memory");
-    return DX_ERROR;
-  } catch (...) {
-    write_error(error, capacity, "blend.inverse: internal error");
-    return DX_ERROR;
+// The plain-data cluster of an operation's args as the library's types.
+struct Cluster {
+  dx::Skeleton skeleton;
+  std::vector<dx::Motion> motions;
+  dx::blend::ArmJoints arm;
+
+  std::vector<const dx::Motion*> pointers() const {
+    std::vector<const dx::Motion*> p;
+    for (const dx::Motion& m : motions) p.push_back(&m);
+    return p;
+  }
+};
+
+dx_result read_cluster(const dx_skeleton_view& sv, uint32_t example_count, const dx_motion_view* examples,
+                       Cluster& out, std::string& error) {
+  if (sv.joint_count == 0 || !sv.parents || !sv.rest_translations || !sv.rest_rotations || !examples ||
+      example_count == 0)
+    return error = "skeleton or examples missing", DX_INVALID_ARGUMENT;
+  for (uint32_t j = 0; j < sv.joint_count; ++j) {
+    out.skeleton.joint_names.push_back(sv.joint_names && sv.joint_names[j] ? sv.joint_names[j] : "joint" + std::to_string(j));
+    out.skeleton.parents.push_back(sv.parents[j]);
+    dx::Transform t;
+    t.translation = to_glm(sv.rest_translations[j]);
+    t.rotation = to_glm(sv.rest_rotations[j]);
+    if (sv.rest_scales) t.scale = to_glm(sv.rest_scales[j]);
+    out.skeleton.rest_local.push_back(t);
+  }
+  out.motions.resize(example_count);
+  for (uint32_t i = 0; i < example_count; ++i) {
+    const dx_motion_view& mv = examples[i];
+    if (mv.joint_count != sv.joint_count || !mv.rotations || !mv.root_translations)
+      return error = "example " + std::to_string(i) + " does not match the skeleton", DX_INVALID_ARGUMENT;
+    dx::Motion& m = out.motions[i];
+    m.name = "example" + std::to_string(i);
+    m.frame_rate = mv.frame_rate;
+    m.resize(mv.frame_count, mv.joint_count);
+    for (uint32_t f = 0; f < mv.frame_count; ++f) m.root_translations[f] = to_glm(mv.root_translations[f]);
+    for (size_t k = 0; k < m.rotations.size(); ++k) m.rotations[k] = to_glm(mv.rotations[k]);
+  }
+  return DX_OK;
+}
+
+// "ik.arm" as an ArmIkSolver: the reference posture's swivel, humanoid limits or none. The
+// skeleton view must outlive the solver (it lives for the operation's call).
+ArmIkSolver abi_ik_solver(const dx_operation_desc& op, const dx_skeleton_view& skeleton, bool limits) {
+  auto none = std::make_shared<dx_ik_limits>();
+  none->struct_size = sizeof(dx_ik_limits);
+  none->enabled = 0;
+  return [op, skeleton, none, limits](const ArmIkRequest& request) {
+    std::vector<dx_quat> local(request.local_rotations.size());
+    for (size_t j = 0; j < local.size(); ++j) local[j] = to_dx(request.local_rotations[j]);
+    dx_ik_arm_args args{};
+    args.struct_size = sizeof(args);
+    args.skeleton = skeleton;
+    args.shoulder = request.arm.upper_arm;
+    args.elbow = request.arm.forearm;
+    args.wrist = request.arm.hand;
+    args.local_rotations = local.data();
+    args.root_translation = to_dx(request.root_translation);
+    args.goal_position = to_dx(request.wrist_position);
+    args.goal_rotation = to_dx(request.wrist_rotation);
+    args.use_goal_rotation = 1;
+    args.keep_reference_swivel = 1;
+    args.limits = limits ? nullptr : none.get();
+    dx_ik_arm_result result{};
+    result.struct_size = sizeof(result);
+    char error[256] = "";
+    if (op.invoke(op.user_data, &args, &result, error, sizeof(error)) != DX_OK) throw std::runtime_error(error);
+    request.local_rotations[request.arm.upper_arm] = to_glm(result.shoulder_rotation);
+    request.local_rotations[request.arm.forearm] = to_glm(result.elbow_rotation);
+    request.local_rotations[request.arm.hand] = to_glm(result.wrist_rotation);
+    return ArmIkOutcome{result.status != DX_IK_UNREACHABLE, result.position_error};
+  };
+}
+
+// The solver for args.ik_solver; an empty solver means the built-in one.
+dx_result choose_ik(const PluginState& state, uint32_t ik_solver, const dx_skeleton_view& skeleton,
+                    ArmIkSolver& out, std::string& error) {
+  if (ik_solver == DX_BLEND_IK_BUILTIN) return DX_OK;
+  if (ik_solver != DX_BLEND_IK_LIMITS && ik_solver != DX_BLEND_IK_NOLIMITS)
+    return error = "ik_solver " + std::to_string(ik_solver) + " is not DX_BLEND_IK_BUILTIN, _LIMITS or _NOLIMITS",
+           DX_INVALID_ARGUMENT;
+  dx_operation_desc ik{};
+  if (!state.host.find("ik.arm", &ik))
+    return error = std::string("the ") + (ik_solver == DX_BLEND_IK_LIMITS ? "limits" : "nolimits") +
+                   " solver needs the operation 'ik.arm', which no loaded plugin provides",
+           DX_NOT_FOUND;
+  out = abi_ik_solver(ik, skeleton, ik_solver == DX_BLEND_IK_LIMITS);
+  return DX_OK;
+}
+
+dx::blend::SolveOptions solve_options(float units_per_metre, float tip_offset) {
+  dx::blend::SolveOptions options;
+  if (units_per_metre > 0.0f) options.units_per_metre = units_per_metre;
+  options.tip_offset = tip_offset;
+  return options;
+}
+
+void write_motion(const dx::blend::SolveResult& r, dx_motion_buffer& out) {
+  for (size_t f = 0; f < r.motion.frame_count(); ++f) out.root_translations[f] = to_dx(r.motion.root_translations[f]);
+  for (size_t k = 0; k < r.motion.rotations.size(); ++k) out.rotations[k] = to_dx(r.motion.rotations[k]);
+  out.frame_count = static_cast<uint32_t>(r.motion.frame_count());
+  out.frame_rate = r.motion.frame_rate;
+}
+
+// The version-2 fields of the results.
+void write_v2(const dx::blend::PreparedCluster& cluster, const dx::blend::SolveResult& r,
+              dx_blend_inverse_results& results) {
+  results.solve_cpu_ms = static_cast<float>(r.solve_cpu_ms);
+  results.cone_apex = to_dx(r.cone_apex);
+  results.cone_axis = to_dx(r.cone_axis);
+  results.final_ray = to_dx(r.final_ray);
+  results.history_count = 0;
+  for (const dx::blend::IterationRecord& h : r.history) {
+    if (!results.history || results.history_count >= results.history_capacity) break;
+    results.history[results.history_count++] = {h.pointing_error_mm, h.pointing_error_deg, h.posture_error_deg,
+                                                h.weight_change};
+  }
+  if (!results.frame_rays) return;
+  for (size_t f = 0; f < r.motion.frame_count(); ++f) {
+    const auto model = dx::model_matrices(*cluster.skeleton, r.motion.frame(f));
+    results.frame_rays[f] = to_dx(dx::blend::pointer_ray(*cluster.skeleton, cluster.arm, model, cluster.tip_offset));
   }
 }
 
-dx_result plugin_init(const dx_host_info* host, void** out_state, char* error, size_t capacity) {
-  if (!host || !out_state || !host->get_host_proc) {
-    write_error(error, capacity, "inverse_blending: no host info");
-    return DX_INVALID_ARGUMENT;
+struct BlendInverse {
+  static constexpr const char* name = "blend.inverse";
+  static constexpr uint32_t version = 2;
+  static constexpr size_t min_args_size = DX_BLEND_INVERSE_ARGS_V1_SIZE;
+  static constexpr size_t min_results_size = DX_BLEND_INVERSE_RESULTS_V1_SIZE;
+  using Args = dx_blend_inverse_args;
+  using Results = dx_blend_inverse_results;
+
+  static dx_result run(void* user_data, const Args& args, Results& results, std::string& error) {
+    const auto& state = *static_cast<const PluginState*>(user_data);
+    const bool v2_args = args.struct_size >= sizeof(Args);
+    const bool v2_results = results.struct_size >= sizeof(Results);
+    Cluster c;
+    if (dx_result r = read_cluster(args.skeleton, args.example_count, args.examples, c, error); r != DX_OK) return r;
+    c.arm = {args.clavicle, args.upper_arm, args.forearm, args.hand, args.pointer_base, args.pointer_tip, args.head};
+    if (v2_args) c.arm.hand_axis = to_glm(args.hand_axis);
+    auto prepared = dx::blend::prepare_cluster(c.skeleton, c.arm, c.pointers(), args.stroke_frame, args.tip_offset);
+    if (!prepared) return error = prepared.error().message, DX_INVALID_ARGUMENT;
+    dx::blend::SolveOptions options = solve_options(args.units_per_metre, args.tip_offset);
+    if (args.cone_half_angle_deg > 0.0f) options.cone_half_angle_deg = args.cone_half_angle_deg;
+    if (args.max_iterations > 0) options.max_iterations = static_cast<int>(args.max_iterations);
+    options.origin = args.origin == 1 ? dx::blend::ConeOrigin::Eyes : dx::blend::ConeOrigin::Shoulder;
+    const uint32_t ik_solver = v2_args ? args.ik_solver : DX_BLEND_IK_BUILTIN;
+    if (dx_result r = choose_ik(state, ik_solver, args.skeleton, options.ik, error); r != DX_OK) return r;
+    dx_motion_buffer& out = results.motion;
+    const size_t frames = prepared->frame_count;
+    if (out.frame_capacity < frames || out.joint_count != args.skeleton.joint_count || !out.rotations ||
+        !out.root_translations)
+      return error = "motion buffer holds " + std::to_string(out.frame_capacity) + " frames, " +
+                     std::to_string(frames) + " needed",
+             DX_BUFFER_TOO_SMALL;
+    auto solved = dx::blend::solve(*prepared, to_glm(args.target), options);
+    if (!solved) return error = solved.error().message, DX_INVALID_ARGUMENT;
+    const dx::blend::SolveResult& r = *solved;
+    write_motion(r, out);
+    if (results.weights)
+      for (uint32_t i = 0; i < args.example_count; ++i) results.weights[i] = r.weights[i];
+    results.status = static_cast<uint32_t>(r.status);
+    std::snprintf(results.reason, sizeof(results.reason), "%s", r.reason.c_str());
+    results.iterations = static_cast<uint32_t>(r.iterations);
+    results.cone_widened = r.cone_widened ? 1u : 0u;
+    results.cone_half_angle_deg = r.cone_half_angle_deg;
+    results.blend_error_mm = r.blend_error_mm;
+    results.blend_error_deg = r.blend_error_deg;
+    results.final_error_mm = r.final_error_mm;
+    results.final_error_deg = r.final_error_deg;
+    results.max_correction_deg = r.max_correction_deg;
+    results.solve_ms = static_cast<float>(r.solve_ms);
+    if (v2_results) write_v2(*prepared, r, results);
+    return DX_OK;
   }
-  auto reg = reinterpret_cast<dx_register_operation_fn>(host->get_host_proc("dx_register_operation"));
-  if (!reg) {
-    write_error(error, capacity, "inverse_blending: host has no dx_register_operation");
+};
+
+struct BlendLoo {
+  static constexpr const char* name = "blend.loo";
+  static constexpr uint32_t version = 1;
+  using Args = dx_blend_loo_args;
+  using Results = dx_blend_loo_results;
+
+  static dx_result check_scores(const Args& args, const Results& results, std::string& error) {
+    const size_t methods = std::size(dx::blend::kLooMethods);
+    if (!results.methods || results.method_capacity < methods)
+      return error = "results hold " + std::to_string(results.method_capacity) + " methods, " +
+                     std::to_string(methods) + " needed",
+             DX_BUFFER_TOO_SMALL;
+    for (size_t m = 0; m < methods; ++m) {
+      const dx_blend_loo_scores& s = results.methods[m];
+      if (!s.rms_deg || !s.stroke_rms_deg || !s.final_error_mm || !s.solve_ms)
+        return error = "score arrays of method " + std::to_string(m) + " missing", DX_INVALID_ARGUMENT;
+    }
+    if (args.compare_joint_count > 0 && !args.compare_joints) return error = "compare_joints missing", DX_INVALID_ARGUMENT;
+    return DX_OK;
+  }
+
+  static void write_scores(const std::vector<double>& in, float* out) {
+    for (size_t k = 0; k < in.size(); ++k) out[k] = static_cast<float>(in[k]);
+  }
+
+  static dx_result run(void* user_data, const Args& args, Results& results, std::string& error) {
+    const auto& state = *static_cast<const PluginState*>(user_data);
+    if (dx_result r = check_scores(args, results, error); r != DX_OK) return r;
+    Cluster c;
+    if (dx_result r = read_cluster(args.skeleton, args.example_count, args.examples, c, error); r != DX_OK) return r;
+    dx::blend::LeaveOneOutJob job;
+    job.skeleton = &c.skeleton;
+    job.arm = {args.clavicle, args.upper_arm, args.forearm, args.hand, args.pointer_base, args.pointer_tip, args.head};
+    job.arm.hand_axis = to_glm(args.hand_axis);
+    job.motions = c.pointers();
+    job.stroke_frame = args.stroke_frame;
+    job.compare_joints.assign(args.compare_joints, args.compare_joints + args.compare_joint_count);
+    job.distance = args.distance;
+    job.options = solve_options(args.units_per_metre, args.tip_offset);
+    if (dx_result r = choose_ik(state, args.ik_solver, args.skeleton, job.options.ik, error); r != DX_OK) return r;
+    std::map<std::string, dx::blend::MethodScores> scores;
+    job.out = &scores;
+    if (dx::Status s = job.Run(); !s) return error = s.message(), DX_INVALID_ARGUMENT;
+    results.method_count = 0;
+    for (const char* method : dx::blend::kLooMethods) {
+      const dx::blend::MethodScores& m = scores[method];
+      dx_blend_loo_scores& out = results.methods[results.method_count++];
+      std::snprintf(out.method, sizeof(out.method), "%s", method);
+      write_scores(m.rms_deg, out.rms_deg);
+      write_scores(m.stroke_rms_deg, out.stroke_rms_deg);
+      write_scores(m.final_error_mm, out.final_error_mm);
+      write_scores(m.solve_ms, out.solve_ms);
+      out.not_ok = static_cast<uint32_t>(m.failed);
+    }
+    return DX_OK;
+  }
+};
+
+dx_result plugin_init(const dx_host_info* info, void** out_state, char* error, size_t capacity) {
+  auto state = std::unique_ptr<PluginState>(new (std::nothrow) PluginState{});
+  if (!state || !out_state) {
+    dx::plugin::write_error(error, capacity, "inverse_blending: out of memory or no state pointer");
     return DX_ERROR;
   }
-  auto* state = new (std::nothrow) PluginState{host->host};
-  if (!state) {
-    write_error(error, capacity, "inverse_blending: out of memory");
-    return DX_ERROR;
-  }
-  dx_operation_desc desc{};
-  desc.struct_size = sizeof(desc);
-  desc.name = "blend.inverse";
-  desc.version = 1;
-  desc.invoke = invoke_blend_inverse;
-  desc.user_data = state;
-  const dx_result r = reg(host->host, &desc);
-  if (r != DX_OK) {
-    write_error(error, capacity, "inverse_blending: could not register blend.inverse");
-    delete state;
-    return r;
-  }
-  *out_state = state;
+  if (dx_result r = state->host.connect(info, error, capacity); r != DX_OK) return r;
+  if (dx_result r = state->host.add<BlendInverse>(state.get(), error, capacity); r != DX_OK) return r;
+  if (dx_result r = state->host.add<BlendLoo>(state.get(), error, capacity); r != DX_OK) return r;
+  *out_state = state.release();
   return DX_OK;
 }
 
@@ -157,16 +283,6 @@ void plugin_shutdown(void* state) { delete static_cast<PluginState*>(state); }
 }  // namespace
 
 extern "C" DX_PLUGIN_EXPORT dx_result dx_plugin_negotiate(const dx_negotiate_request* request, dx_plugin_info* info) {
-  if (!request || !info || request->struct_size < sizeof(dx_negotiate_request) ||
-      info->struct_size < sizeof(dx_plugin_info))
-    return DX_INVALID_ARGUMENT;
-  if (request->min_abi_version > DX_ABI_VERSION || request->max_abi_version < DX_ABI_VERSION) return DX_ABI_MISMATCH;
-  info->abi_version = DX_ABI_VERSION;
-  info->kind = DX_PLUGIN_KIND_ANIMATION;
-  info->name = "inverse_blending";
-  info->version = "0.1.0";
-  info->init = plugin_init;
-  info->shutdown = plugin_shutdown;
-  info->device = nullptr;
-  return DX_OK;
+  return dx::plugin::negotiate(request, info,
+                               {DX_PLUGIN_KIND_ANIMATION, "inverse_blending", "0.2.0", plugin_init, plugin_shutdown});
 }

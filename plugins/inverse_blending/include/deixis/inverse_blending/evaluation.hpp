@@ -1,6 +1,6 @@
 #pragma once
 // Evaluation of inverse blending: the leave-one-out comparison with baselines on real examples
-// (`deixis eval loo`) and summary statistics (`deixis eval point`).
+// (`deixis eval loo`, through the operation "blend.loo"). Summaries are the host's (engine/ops).
 #include <map>
 #include <string>
 #include <vector>
@@ -8,16 +8,6 @@
 #include "deixis/inverse_blending/inverse_blending.hpp"
 
 namespace dx::blend {
-
-struct Summary {
-  double median = 0.0;
-  double p99 = 0.0;
-  double mean = 0.0;
-  double max = 0.0;
-  size_t count = 0;
-};
-// Median and p99 by linear interpolation between order statistics; empty input gives zeros.
-Summary summarize(std::vector<double> values);
 
 // Per method, one entry per left-out example.
 struct MethodScores {
