@@ -278,4 +278,81 @@ TEST(PluginHost, OpenDeviceKeepsLibraryUntilClosed) {
   EXPECT_FALSE(library_is_loaded(fixture("good_device")));
 }
 
+TEST(PluginHost, AbiOneDevicePluginLoadsAndItsSamplesAreConverted) {
+  TestHost test;
+  const dx::PluginRecord& record = test.host.load(fixture("v1_device"));
+  ASSERT_EQ(record.status, dx::PluginStatus::Ok) << record.reason;
+  EXPECT_EQ(record.abi, 1u);
+  auto device = test.host.open_device("fixture_v1_device", "");
+  ASSERT_TRUE(device) << device.error().message;
+  ASSERT_EQ(device->channels().size(), 2u);
+  EXPECT_EQ(device->channels()[1].analog_count, 3u);
+  std::vector<dx_sample> samples(8);
+  for (uint64_t frame = 0; frame < 3; ++frame) {
+    const dx::ReadReport report = device->read_batch(samples);
+    ASSERT_EQ(report.outcome, dx::ReadReport::Ok) << report.reason;
+    ASSERT_EQ(report.count, 2u);
+    for (uint32_t i = 0; i < 2; ++i) {
+      EXPECT_EQ(samples[i].channel, i);
+      EXPECT_EQ(samples[i].timestamp_ns, frame * 20000000ull);
+      EXPECT_EQ(samples[i].sequence, frame);
+      EXPECT_EQ(samples[i].quality, DX_QUALITY_UNKNOWN);
+    }
+    EXPECT_FLOAT_EQ(samples[1].data.analog.values[2], 0.5f) << "the v1 160-byte stride was honoured";
+  }
+  const dx::CommandReply reply = device->command("tare");
+  EXPECT_EQ(reply.result, DX_NOT_SUPPORTED);
+}
+
+TEST(PluginHost, OpenThatThrowsIsReportedNotFatal) {
+  TestHost test;
+  ASSERT_EQ(test.host.load(fixture("throws_in_open")).status, dx::PluginStatus::Ok);
+  auto device = test.host.open_device("fixture_throws_in_open", "port=1");
+  ASSERT_FALSE(device);
+  EXPECT_EQ(device.error().message, "device plugin 'fixture_throws_in_open' (config \"port=1\"): open threw an exception");
+  EXPECT_EQ(test.host.open_device_count("fixture_throws_in_open"), 0);
+}
+
+TEST(PluginHost, GarbageReadsAreRejectedWithTheReason) {
+  TestHost test;
+  ASSERT_EQ(test.host.load(fixture("garbage_read")).status, dx::PluginStatus::Ok);
+  struct Case {
+    const char* config;
+    const char* reason;
+  };
+  for (const Case& c : {Case{"mode=overflow", "read returned 108 samples into a buffer of 8"},
+                        Case{"mode=channel", "sample 0: channel 42 out of range (the device has 1 channel)"},
+                        Case{"mode=type", "sample 0: type 2 on channel 0 'wand' of type orientation"},
+                        Case{"mode=analog", "sample 0: type 2 on channel 0 'wand' of type orientation"}}) {
+    auto device = test.host.open_device("fixture_garbage_read", c.config);
+    ASSERT_TRUE(device) << c.config;
+    std::vector<dx_sample> samples(8);
+    const dx::ReadReport report = device->read_batch(samples);
+    EXPECT_EQ(report.outcome, dx::ReadReport::Rejected) << c.config;
+    EXPECT_EQ(report.count, 0u);
+    EXPECT_EQ(report.reason, c.reason) << c.config;
+    auto as_result = device->read(samples);
+    ASSERT_FALSE(as_result);
+    EXPECT_NE(as_result.error().message.find("device 'fixture_garbage_read'"), std::string::npos);
+  }
+  auto good = test.host.open_device("fixture_garbage_read", "mode=good");
+  std::vector<dx_sample> samples(8);
+  EXPECT_EQ(good->read_batch(samples).count, 1u);
+}
+
+TEST(PluginHost, ReloadIsRefusedWhileADeviceIsOpen) {
+  TestHost test;
+  test.host.load(fixture("good_device"));
+  {
+    auto device = test.host.open_device("fixture_good_device", "");
+    ASSERT_TRUE(device);
+    EXPECT_EQ(test.host.open_device_count("fixture_good_device"), 1);
+    const dx::Status refused = test.host.reload("fixture_good_device");
+    ASSERT_FALSE(refused);
+    EXPECT_EQ(refused.message(), "plugin 'fixture_good_device': cannot reload while 1 device of it is open (close it first)");
+  }
+  EXPECT_EQ(test.host.open_device_count("fixture_good_device"), 0);
+  EXPECT_TRUE(test.host.reload("fixture_good_device"));
+}
+
 }  // namespace

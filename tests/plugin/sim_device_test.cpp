@@ -2,6 +2,7 @@
 #include <time.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <thread>
 #include <vector>
@@ -237,6 +238,77 @@ TEST(SimDevice, MonotonicClockStampsInHostTime) {
   const uint64_t newest = samples[*count - 1].timestamp_ns;
   EXPECT_LE(newest, now_ns);
   EXPECT_LT(now_ns - newest, 1000000000ull) << "timestamps are in CLOCK_MONOTONIC";
+}
+
+TEST(SimDevice, AbiTwoFieldsSequenceDeviceTimeQuality) {
+  SimHost sim;
+  const dx::PluginRecord* record = sim.host.find_plugin("sim_device");
+  ASSERT_NE(record, nullptr);
+  EXPECT_EQ(record->abi, 2u);
+  ASSERT_GE(record->config_keys.size(), 8u);
+  EXPECT_EQ(record->config_keys[0].name, "rate");
+  EXPECT_EQ(record->config_keys[0].default_value, "120");
+  dx::Device device = sim.open("rate=100 clock=virtual frames=3");
+  read_all(device);
+  const auto samples = read_all(device);
+  ASSERT_EQ(samples.size(), 3u * 6 + 1);
+  for (const dx_sample& s : samples) {
+    EXPECT_EQ(s.sequence, s.timestamp_ns / 10000000ull) << "sequence is the frame number";
+    EXPECT_EQ(s.device_time_ns, s.timestamp_ns + 5000000000ull);
+    EXPECT_EQ(s.quality, 1.0f);
+    EXPECT_EQ(s.flags, 0u);
+  }
+}
+
+TEST(SimDevice, ImuChannelsCarryUnitsAndVectors) {
+  SimHost sim;
+  dx::Device device = sim.open("clock=virtual imu=1");
+  ASSERT_EQ(device.channels().size(), 10u);
+  EXPECT_EQ(device.channels()[7].type, DX_CHANNEL_ACCELEROMETER);
+  EXPECT_STREQ(device.channels()[8].units, "rad/s");
+  EXPECT_EQ(device.channels()[9].type, DX_CHANNEL_MAGNETOMETER);
+  read_all(device);
+  size_t vectors = 0;
+  for (const dx_sample& s : read_all(device)) vectors += s.type == DX_CHANNEL_GYROSCOPE || s.type == DX_CHANNEL_MAGNETOMETER ||
+                                                         s.type == DX_CHANNEL_ACCELEROMETER;
+  EXPECT_EQ(vectors, 3u);
+}
+
+TEST(SimDevice, CommandsAndChannelsChanged) {
+  SimHost sim;
+  dx::Device device = sim.open("clock=virtual nunchuk_after=2");
+  std::vector<dx_sample> samples(64);
+  EXPECT_EQ(device.read_batch(samples).count, 0u);  // reset
+  EXPECT_FALSE(device.read_batch(samples).channels_changed);  // frame 0
+  EXPECT_FALSE(device.read_batch(samples).channels_changed);  // frame 1
+  const dx::ReadReport changed = device.read_batch(samples);  // frame 2: the nunchuk
+  EXPECT_TRUE(changed.channels_changed);
+  EXPECT_EQ(changed.outcome, dx::ReadReport::Ok) << changed.reason;
+  EXPECT_EQ(device.channel_generation(), 1u);
+  ASSERT_EQ(device.channels().size(), 8u);
+  EXPECT_STREQ(device.channels()[7].name, "nunchuk");
+  EXPECT_EQ(device.command("set_rate", "500").result, DX_OK);
+  EXPECT_TRUE(device.read_batch(samples).channels_changed);
+  EXPECT_FLOAT_EQ(device.channels()[0].rate_hz, 500.0f);
+  const dx::CommandReply leds = device.command("leds", "1 0 0 1");
+  EXPECT_EQ(leds.result, DX_NOT_SUPPORTED);
+  EXPECT_NE(leds.reply.find("command 'leds' not supported"), std::string::npos) << leds.reply;
+}
+
+TEST(SimDevice, PresentFileGatesOpenAndPresence) {
+  SimHost sim;
+  const std::string plug = std::string(DEIXIS_TEST_BINARY_DIR) + "/sim_present_file";
+  std::remove(plug.c_str());
+  const std::string config = "clock=virtual present_file=" + plug;
+  EXPECT_EQ(sim.host.device_present("sim_device", config), 0);
+  auto absent = sim.host.open_device("sim_device", config);
+  ASSERT_FALSE(absent);
+  EXPECT_NE(absent.error().message.find("no hardware: " + plug + " does not exist"), std::string::npos);
+  if (FILE* f = std::fopen(plug.c_str(), "w")) std::fclose(f);
+  EXPECT_EQ(sim.host.device_present("sim_device", config), 1);
+  EXPECT_TRUE(sim.host.open_device("sim_device", config));
+  EXPECT_EQ(sim.host.device_present("sim_device", "rate=nope"), -1);
+  std::remove(plug.c_str());
 }
 
 }  // namespace
