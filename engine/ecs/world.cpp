@@ -1,5 +1,8 @@
 #include "deixis/ecs/world.hpp"
 
+#include <algorithm>
+#include <chrono>
+
 namespace dx::ecs {
 
 const char* to_string(Phase phase) {
@@ -83,10 +86,34 @@ std::vector<SystemInfo> World::systems() const {
   return list;
 }
 
+std::vector<SystemTiming> World::system_timings() const {
+  std::vector<SystemTiming> list;
+  for (size_t p = 0; p < kPhaseCount; ++p) {
+    for (const auto& system : systems_[p]) {
+      SystemTiming timing{system.name, static_cast<Phase>(p), system.runs};
+      if (!system.recent_ms.empty()) {
+        std::vector<float> sorted = system.recent_ms;
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        timing.ms_median = sorted[sorted.size() / 2];
+        timing.ms_max = *std::max_element(system.recent_ms.begin(), system.recent_ms.end());
+      }
+      list.push_back(std::move(timing));
+    }
+  }
+  return list;
+}
+
 void World::run_phase(Phase phase, const Tick& tick) {
   ++running_systems_;
   auto& list = systems_[static_cast<size_t>(phase)];
-  for (auto& system : list) system.fn(*this, tick);
+  for (auto& system : list) {
+    const auto start = std::chrono::steady_clock::now();
+    system.fn(*this, tick);
+    const float ms = std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (system.recent_ms.size() < kTimingWindow) system.recent_ms.push_back(ms);
+    else system.recent_ms[system.runs % kTimingWindow] = ms;
+    ++system.runs;
+  }
   if (--running_systems_ == 0) {
     for (auto& [pending_phase, system] : pending_systems_) {
       systems_[static_cast<size_t>(pending_phase)].push_back(std::move(system));

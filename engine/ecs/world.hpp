@@ -52,6 +52,16 @@ struct SystemInfo {
   Phase phase;
 };
 
+// How long a system took, over its last runs (wall clock, measured around each call).
+struct SystemTiming {
+  std::string name;
+  Phase phase;
+  uint64_t runs = 0;       // calls so far
+  double ms_median = 0;    // median of the last kTimingWindow calls
+  double ms_max = 0;       // largest of those
+};
+inline constexpr size_t kTimingWindow = 256;
+
 class World {
  public:
   explicit World(ClockConfig clock = {});
@@ -108,6 +118,8 @@ class World {
   // while systems run takes part from the next run of its phase.
   void add_system(Phase phase, std::string name, SystemFn fn);
   std::vector<SystemInfo> systems() const;
+  // Per-system timings, in phase and registration order.
+  std::vector<SystemTiming> system_timings() const;
   // Runs one phase's systems with the given tick.
   void run_phase(Phase phase, const Tick& tick);
   // Runs one fixed step: Input, Animate, Constrain. Does not touch the clock.
@@ -132,6 +144,8 @@ class World {
   struct System {
     std::string name;
     SystemFn fn;
+    uint64_t runs = 0;
+    std::vector<float> recent_ms;  // ring of the last kTimingWindow durations
   };
   // Keeps the deferred commands until the outermost query ends, also when fn throws.
   struct IterationScope {

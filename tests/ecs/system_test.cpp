@@ -1,6 +1,7 @@
 // Systems in ordered phases, and progress() driving them from the fixed-step clock.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -117,6 +118,26 @@ TEST(Systems, RunPhaseDirectly) {
   world.run_phase(Phase::Constrain, Tick{});
   EXPECT_EQ(world.resource<Log>()->lines, (std::vector<std::string>{"ik"}));
   EXPECT_STREQ(dx::ecs::to_string(Phase::Constrain), "constrain");
+}
+
+TEST(Systems, TimingsCountRunsAndMeasureEachSystem) {
+  World world;
+  world.add_system(Phase::Animate, "busy", [](World&, const Tick&) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(2);
+    while (std::chrono::steady_clock::now() < until) {
+    }
+  });
+  world.add_system(Phase::Present, "idle", [](World&, const Tick&) {});
+  for (int i = 0; i < 3; ++i) world.progress(1.0 / 120.0);
+  const auto timings = world.system_timings();
+  ASSERT_EQ(timings.size(), 2u);
+  EXPECT_EQ(timings[0].name, "busy");
+  EXPECT_EQ(timings[0].phase, Phase::Animate);
+  EXPECT_EQ(timings[0].runs, world.clock().steps());
+  EXPECT_GE(timings[0].ms_median, 2.0);  // it spins for 2 ms
+  EXPECT_GE(timings[0].ms_max, timings[0].ms_median);
+  EXPECT_EQ(timings[1].runs, 3u);        // Present: once per frame
+  EXPECT_LT(timings[1].ms_median, timings[0].ms_median);
 }
 
 }  // namespace

@@ -1,0 +1,62 @@
+#pragma once
+// The runtime's systems, each a small named function registered in its phase:
+//
+//   input      device_poll       drain every open device (DeviceManager::poll) into the
+//                                device entities' ChannelReadings, in timestamp order
+//              device_lifecycle  follow opens, closes, swaps and channel changes: device
+//                                entities and the characters' DeviceDrive bindings
+//              view_input        the frame's clicks and drags: selection, camera orbit/pan/zoom
+//   animate    animation_playback  the character's default animation (when nothing else drives it)
+//              device_drive        orientation channels -> joint rotations
+//   constrain  forward_kinematics  CharacterPose local rotations -> model matrices
+//   present    scene_sync          components -> the render::Scene resource
+//
+// Features (pointing) add their own systems between these; the App adds the system that
+// draws (window or offscreen). register_core_systems() adds the list above in order.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "deixis/device/device_manager.hpp"
+#include "deixis/ecs/world.hpp"
+#include "deixis/runtime/components.hpp"
+
+namespace dx::runtime {
+
+// The device side of the world (a resource). `now_ns` is the host time of the current step:
+// the monotonic clock in real time, the world's clock in virtual time.
+struct Devices {
+  DeviceManager* manager = nullptr;
+  std::map<int, ecs::Entity> entities;       // DeviceManager slot -> device entity
+  std::vector<DeviceSample> batch;   // reused buffer for poll()
+  bool virtual_time = false;
+  uint64_t now_ns = 0;
+  uint64_t samples_total = 0;
+};
+
+// Body sites of the demonstration vest, as channel names, and the humanoid role each drives.
+struct SiteRole {
+  const char* site;
+  const char* role;
+};
+std::span<const SiteRole> vest_site_roles();
+
+void register_core_systems(ecs::World& world);
+
+// The systems, exposed for tests and for apps that order them differently.
+void device_poll(ecs::World& world, const ecs::Tick& tick);
+void device_lifecycle(ecs::World& world, const ecs::Tick& tick);
+void view_input(ecs::World& world, const ecs::Tick& tick);
+void animation_playback(ecs::World& world, const ecs::Tick& tick);
+void device_drive(ecs::World& world, const ecs::Tick& tick);
+void forward_kinematics(ecs::World& world, const ecs::Tick& tick);
+void scene_sync(ecs::World& world, const ecs::Tick& tick);
+
+// The model-space rotation of every joint of `pose` (parents first).
+std::vector<glm::quat> model_rotations(const Skeleton& skeleton, std::span<const glm::quat> local);
+
+// Bindings of a skeleton's joints to a device's orientation channels by site name
+// (vest_site_roles), through the humanoid mapping. Empty when nothing matches.
+std::vector<DeviceDrive::Binding> bind_sites(const Skeleton& skeleton, std::span<const ChannelReading> channels);
+
+}  // namespace dx::runtime

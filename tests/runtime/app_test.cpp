@@ -1,0 +1,203 @@
+// The ECS-driven app loop: devices drive the character, swaps, faults, determinism.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "deixis/anim/humanoid.hpp"
+#include "deixis/core/quat.hpp"
+#include "deixis/runtime/systems.hpp"
+#include "runtime_test_util.hpp"
+
+namespace dx::runtime {
+namespace {
+
+using test::offscreen_options;
+using test::test_host;
+
+// The last orientation sample of every channel that sim_device delivers in `reads` reads,
+// read straight from the plugin (not through the runtime).
+std::map<std::string, glm::quat> last_orientations(PluginHost& host, const std::string& config, int reads) {
+  auto device = host.open_device("sim_device", config);
+  EXPECT_TRUE(device) << device.error().message;
+  std::map<std::string, glm::quat> last;
+  if (!device) return last;
+  const std::vector<dx_channel_info> channels = device->channels();
+  std::vector<dx_sample> samples(256);
+  for (int i = 0; i < reads; ++i) {
+    auto n = device->read(samples);
+    EXPECT_TRUE(n) << n.error().message;
+    if (!n) break;
+    for (uint32_t k = 0; k < *n; ++k) {
+      const dx_sample& s = samples[k];
+      if (s.type != DX_CHANNEL_ORIENTATION) continue;
+      last[channels.at(s.channel).name] =
+          glm::quat(s.data.orientation[3], s.data.orientation[0], s.data.orientation[1], s.data.orientation[2]);
+    }
+  }
+  return last;
+}
+
+// Model-space rotation of joint `role` in the pose the renderer was given.
+glm::quat drawn_rotation(App& app, const char* role) {
+  const render::Scene& scene = *app.world().resource<render::Scene>();
+  const render::ModelInfo& info = app.renderer().model_info(scene.characters.at(0).model);
+  auto mapping = map_humanoid(info.model.skeleton);
+  EXPECT_TRUE(mapping);
+  const int joint = *mapping->joint(role);
+  const glm::mat4& m = scene.characters.at(0).joint_model.at(size_t(joint));
+  return glm::normalize(glm::quat_cast(glm::mat3(m)));
+}
+
+glm::quat rest_rotation(App& app, const char* role) {
+  const render::Scene& scene = *app.world().resource<render::Scene>();
+  const render::ModelInfo& info = app.renderer().model_info(scene.characters.at(0).model);
+  const int joint = *map_humanoid(info.model.skeleton)->joint(role);
+  return glm::normalize(glm::quat_cast(glm::mat3(info.rest_joint_model.at(size_t(joint)))));
+}
+
+void expect_pose_follows(App& app, const std::map<std::string, glm::quat>& samples) {
+  for (const SiteRole& site : vest_site_roles()) {
+    auto it = samples.find(site.site);
+    if (it == samples.end()) continue;
+    const glm::quat expected = it->second * rest_rotation(app, site.role);
+    EXPECT_LT(rotation_distance_deg(drawn_rotation(app, site.role), expected), 0.05) << site.site;
+  }
+}
+
+TEST(App, VirtualSimDeviceDrivesTheDrawnPose) {
+  DEIXIS_REQUIRE_SIM_DEVICE();
+  auto host = test_host();
+  AppOptions options = offscreen_options(10);
+  const std::string config = "clock=virtual rate=120 seed=3";
+  options.devices = {{"sim_device", config}};
+  auto app = App::create(options, *host);
+  ASSERT_TRUE(app) << app.error().message;
+  ASSERT_TRUE((*app)->run());
+  // 10 frames of 4 steps at 120 Hz: one read a step; the first two are reset and sync.
+  const uint64_t steps = (*app)->world().clock().steps();
+  ASSERT_EQ(steps, 40u);
+  const auto expected = last_orientations(*host, config, int(steps));
+  ASSERT_EQ(expected.size(), 5u);
+  expect_pose_follows(**app, expected);
+  // The pose is the device's, not the rest pose.
+  EXPECT_GT(rotation_distance_deg(drawn_rotation(**app, "rightLowerArm"), rest_rotation(**app, "rightLowerArm")), 1.0);
+}
+
+TEST(App, SwappingTheDeviceMidRunFollowsTheNewOne) {
+  DEIXIS_REQUIRE_SIM_DEVICE();
+  auto host = test_host();
+  AppOptions options = offscreen_options(12);
+  options.devices = {{"sim_device", "clock=virtual seed=3"}};
+  DeviceAction swap;
+  swap.kind = DeviceAction::Replace;
+  swap.frame = 6;
+  swap.spec = {"sim_device", "clock=virtual seed=9"};
+  options.device_actions = {swap};
+  auto app = App::create(options, *host);
+  ASSERT_TRUE(app) << app.error().message;
+  ASSERT_TRUE((*app)->run());
+  // The replacement opened before frame 6 has run 6 frames x 4 steps of reads.
+  expect_pose_follows(**app, last_orientations(*host, "clock=virtual seed=9", 24));
+  const auto snapshot = (*app)->devices().snapshot(0);
+  ASSERT_EQ(snapshot.size(), 1u);
+  EXPECT_EQ(snapshot[0].spec, "sim_device clock=virtual seed=9");
+  EXPECT_EQ(snapshot[0].status, SlotStatus::Streaming);
+  EXPECT_EQ((*app)->world().count<DeviceInput>(), 1u);  // the old device's entity is gone
+}
+
+TEST(App, EntitiesForObjectsCharacterCameraAndDevices) {
+  DEIXIS_REQUIRE_SIM_DEVICE();
+  auto host = test_host();
+  AppOptions options = offscreen_options(2);
+  options.devices = {{"sim_device", "clock=virtual"}};
+  auto app = App::create(options, *host);
+  ASSERT_TRUE(app) << app.error().message;
+  ASSERT_TRUE((*app)->run());
+  ecs::World& world = (*app)->world();
+  EXPECT_EQ(world.count<SceneObject>(), (*app)->stage().scene.objects.size());
+  EXPECT_EQ(world.count<Character>(), 1u);
+  EXPECT_EQ(world.count<CameraView>(), 1u);
+  EXPECT_EQ(world.count<DeviceInput>(), 1u);
+  EXPECT_EQ(world.count<DeviceDrive>(), 1u);
+  std::vector<std::string> names;
+  for (const ecs::SystemInfo& s : world.systems()) names.push_back(s.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"device_poll", "device_lifecycle", "view_input", "animation_playback",
+                                             "device_drive", "forward_kinematics", "scene_sync", "draw"}));
+}
+
+TEST(App, MissingPluginIsAFailedDeviceAndTheAppRuns) {
+  auto host = test_host();
+  AppOptions options = offscreen_options(3);
+  options.devices = {{"no_such_plugin", "x=1"}};
+  auto app = App::create(options, *host);
+  ASSERT_TRUE(app) << app.error().message;
+  ASSERT_TRUE((*app)->run());
+  EXPECT_EQ((*app)->result().frames_drawn, 3);
+  const auto report = (*app)->report(false);
+  ASSERT_EQ(report["devices"].size(), 1u);
+  EXPECT_EQ(report["devices"][0]["status"], "failed");
+  EXPECT_NE(report["devices"][0]["reason"].get<std::string>().find("no_such_plugin"), std::string::npos)
+      << report.dump();
+}
+
+TEST(App, UnpluggedDeviceIsReopenedAndTheAppRuns) {
+  DEIXIS_REQUIRE_SIM_DEVICE();
+  auto host = test_host();
+  AppOptions options = offscreen_options(30);  // 1 s of virtual time
+  options.devices = {{"sim_device", "clock=virtual fail_after=20"}};
+  auto app = App::create(options, *host);
+  ASSERT_TRUE(app) << app.error().message;
+  ASSERT_TRUE((*app)->run());
+  EXPECT_EQ((*app)->result().frames_drawn, 30);
+  const auto snapshot = (*app)->devices().snapshot(0);
+  ASSERT_EQ(snapshot.size(), 1u);
+  EXPECT_GE(snapshot[0].reopens, 1u);  // lost after 20 frames, reopened with back-off
+  EXPECT_GT(snapshot[0].samples, 20u);
+}
+
+TEST(App, VirtualRunsReportTheSame) {
+  DEIXIS_REQUIRE_SIM_DEVICE();
+  auto run_once = [] {
+    auto host = test_host();
+    AppOptions options = offscreen_options(8);
+    options.devices = {{"sim_device", "clock=virtual seed=5"}};
+    auto app = App::create(options, *host);
+    EXPECT_TRUE(app) << app.error().message;
+    if (!app) return std::string();
+    EXPECT_TRUE((*app)->run());
+    const render::Scene& scene = *(*app)->world().resource<render::Scene>();
+    std::string bytes = (*app)->report(false).dump();
+    const auto& joints = scene.characters.at(0).joint_model;
+    bytes.append(reinterpret_cast<const char*>(joints.data()), joints.size() * sizeof(glm::mat4));
+    return bytes;
+  };
+  const std::string a = run_once();
+  EXPECT_FALSE(a.empty());
+  EXPECT_EQ(a, run_once());
+}
+
+TEST(App, ClickSelectsTheObjectUnderTheCursor) {
+  auto host = test_host();
+  AppOptions options = offscreen_options(1);
+  auto app = App::create(options, *host);
+  ASSERT_TRUE(app) << app.error().message;
+  ecs::World& world = (*app)->world();
+  const render::Scene& scene = (*app)->stage().scene;
+  // Project the first selectable object's anchor into a 96x72 view and click there.
+  int target = -1;
+  for (size_t i = 0; i < scene.objects.size() && target < 0; ++i)
+    if (scene.objects[i].selectable) target = int(i);
+  ASSERT_GE(target, 0);
+  const glm::vec3 centre = glm::vec3(scene.objects[size_t(target)].transform[3]);
+  const glm::vec4 clip = scene.camera.projection(96.0f / 72.0f) * scene.camera.view() * glm::vec4(centre, 1.0f);
+  const glm::vec2 ndc = glm::vec2(clip) / clip.w;
+  FrameInput& input = *world.resource<FrameInput>();
+  input.window_size = {96.0f, 72.0f};
+  input.clicks.push_back({(ndc.x * 0.5f + 0.5f) * 96.0f, (ndc.y * 0.5f + 0.5f) * 72.0f});
+  ASSERT_TRUE((*app)->frame());
+  EXPECT_EQ(world.resource<Selection>()->object, target);
+  EXPECT_EQ(world.resource<render::Scene>()->selected, target);
+}
+
+}  // namespace
+}  // namespace dx::runtime
