@@ -11,6 +11,7 @@
 #include <thread>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "deixis/app/command.hpp"
@@ -112,6 +113,10 @@ int run_probe(const DevicesOptions& options, const AppContext& context) {
     print_error(spec.error().message);
     return kExitUsage;
   }
+  // Plugins log through spdlog, which writes to stdout by default: keep stdout for the report.
+  const auto level = spdlog::get_level();
+  spdlog::set_default_logger(spdlog::stderr_color_mt("devices"));
+  spdlog::set_level(level);
   PluginHost host = make_host(context);
   (void)host.load_all();  // a missing plugin is reported by the slot, naming the searched paths
   const bool progress = isatty(STDERR_FILENO) != 0;
