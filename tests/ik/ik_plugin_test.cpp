@@ -5,6 +5,7 @@
 
 #include <deixis/plugin.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -42,19 +43,21 @@ struct LoadedIk {
   }
 };
 
-void load(LoadedIk& ik) {
+// Loads ik.so as a host speaking ABI [min_abi, max_abi] would.
+void load(LoadedIk& ik, uint32_t min_abi = 1, uint32_t max_abi = DX_ABI_VERSION) {
   const std::string path = std::string(DEIXIS_PLUGIN_DIR) + "/ik.so";
   ik.library = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   ASSERT_NE(ik.library, nullptr) << dlerror();
   auto negotiate = reinterpret_cast<dx_plugin_negotiate_fn>(dlsym(ik.library, DX_PLUGIN_ENTRY_NAME));
   ASSERT_NE(negotiate, nullptr);
-  dx_negotiate_request request{sizeof(request), 1, 1, &FakeHost::get_proc};
+  dx_negotiate_request request{sizeof(request), min_abi, max_abi, &FakeHost::get_proc};
   ik.info.struct_size = sizeof(ik.info);
   ASSERT_EQ(negotiate(&request, &ik.info), DX_OK);
+  EXPECT_EQ(ik.info.abi_version, std::min<uint32_t>(max_abi, DX_ABI_VERSION)) << "the newest version both speak";
   EXPECT_EQ(ik.info.kind, DX_PLUGIN_KIND_ANIMATION);
   EXPECT_STREQ(ik.info.name, "ik");
   FakeHost::registered.clear();
-  dx_host_info host{sizeof(host), 1, nullptr, &FakeHost::get_proc};
+  dx_host_info host{sizeof(host), ik.info.abi_version, nullptr, &FakeHost::get_proc};
   char error[256] = "";
   ASSERT_EQ(ik.info.init(&host, &ik.state, error, sizeof(error)), DX_OK) << error;
   ASSERT_EQ(FakeHost::registered.size(), 1u);
@@ -137,6 +140,39 @@ TEST(IkPlugin, SolvesLikeTheLibrary) {
   EXPECT_LT(rotation_distance_deg(q(result.wrist_rotation), expected.wrist), 1e-4f);
   EXPECT_NEAR(result.swivel, 0.7f, 1e-5f);
   EXPECT_LT(result.position_error, 1e-5f);
+}
+
+// ABI 2 changed only the device part, so an animation plugin built against it still speaks
+// ABI 1: hosts speaking [1..1], [1..2], [2..2] and [1..9] all get ik.arm.
+TEST(IkPlugin, SpeaksEveryAbiVersionFromOneToItsOwn) {
+  for (const auto& [min_abi, max_abi] : {std::pair{1u, 1u}, {1u, 2u}, {2u, 2u}, {1u, 9u}}) {
+    SCOPED_TRACE(testing::Message() << "host speaks " << min_abi << ".." << max_abi);
+    LoadedIk ik;
+    ASSERT_NO_FATAL_FAILURE(load(ik, min_abi, max_abi));
+  }
+}
+
+// A host speaking only versions the plugin cannot (a future [3..4], or garbage [0..0]) is
+// refused with DX_ABI_MISMATCH, and the plugin's info says what it wanted, so the host's
+// reason reads "ABI version mismatch: host speaks 3..4, plugin asks for 2".
+TEST(IkPlugin, RefusesAHostWithNoVersionInCommon) {
+  void* library = dlopen((std::string(DEIXIS_PLUGIN_DIR) + "/ik.so").c_str(), RTLD_NOW | RTLD_LOCAL);
+  ASSERT_NE(library, nullptr) << dlerror();
+  auto negotiate = reinterpret_cast<dx_plugin_negotiate_fn>(dlsym(library, DX_PLUGIN_ENTRY_NAME));
+  ASSERT_NE(negotiate, nullptr);
+  for (const auto& [min_abi, max_abi] : {std::pair{3u, 4u}, {0u, 0u}, {2u, 1u}}) {
+    dx_negotiate_request request{sizeof(request), min_abi, max_abi, &FakeHost::get_proc};
+    dx_plugin_info info{};
+    info.struct_size = sizeof(info);
+    EXPECT_EQ(negotiate(&request, &info), DX_ABI_MISMATCH) << min_abi << ".." << max_abi;
+    EXPECT_EQ(info.abi_version, DX_ABI_VERSION) << "the version the plugin wants, for the host's reason";
+    EXPECT_EQ(info.init, nullptr) << "nothing filled in for a refused host";
+  }
+  dx_negotiate_request small{8, 1, 2, &FakeHost::get_proc};
+  dx_plugin_info info{};
+  info.struct_size = sizeof(info);
+  EXPECT_EQ(negotiate(&small, &info), DX_INVALID_ARGUMENT);
+  dlclose(library);
 }
 
 TEST(IkPlugin, BadArgumentsGiveAReason) {

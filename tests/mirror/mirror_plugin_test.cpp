@@ -29,17 +29,25 @@ dx_void_fn get_proc(const char* name) {
 
 class MirrorPlugin : public ::testing::Test {
  protected:
-  void SetUp() override {
+  void SetUp() override { load(1, DX_ABI_VERSION); }
+  // Loads mirror.so as a host speaking ABI [min_abi, max_abi] would.
+  void load(uint32_t min_abi, uint32_t max_abi) {
+    if (info_.shutdown) info_.shutdown(state_);
+    if (library_) dlclose(library_);
+    library_ = nullptr;
+    info_ = {};
+    state_ = nullptr;
     const std::string path = std::string(DEIXIS_PLUGIN_DIR) + "/mirror.so";
     library_ = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     ASSERT_NE(library_, nullptr) << dlerror();
     auto negotiate = reinterpret_cast<dx_plugin_negotiate_fn>(dlsym(library_, DX_PLUGIN_ENTRY_NAME));
     ASSERT_NE(negotiate, nullptr);
-    dx_negotiate_request request{sizeof(request), 1, 1, &get_proc};
+    dx_negotiate_request request{sizeof(request), min_abi, max_abi, &get_proc};
     info_.struct_size = sizeof(info_);
     ASSERT_EQ(negotiate(&request, &info_), DX_OK);
+    EXPECT_EQ(info_.abi_version, max_abi < DX_ABI_VERSION ? max_abi : DX_ABI_VERSION);
     g_registered.clear();
-    dx_host_info host{sizeof(host), 1, nullptr, &get_proc};
+    dx_host_info host{sizeof(host), info_.abi_version, nullptr, &get_proc};
     char error[256] = "";
     ASSERT_EQ(info_.init(&host, &state_, error, sizeof(error)), DX_OK) << error;
     ASSERT_EQ(g_registered.size(), 1u);
@@ -106,6 +114,19 @@ TEST_F(MirrorPlugin, MirrorsLikeTheLibrary) {
   buffer.frame_capacity = 5;
   EXPECT_EQ(op_.invoke(op_.user_data, &args, &result, error, sizeof(error)), DX_BUFFER_TOO_SMALL);
   EXPECT_NE(std::string(error).find("fewer frames"), std::string::npos) << error;
+}
+
+// ABI 2 changed only the device part: an ABI-1 host still gets motion.mirror; a host with no
+// version in common is refused, the info naming the version the plugin wants.
+TEST_F(MirrorPlugin, SpeaksAbi1And2AndRefusesOthers) {
+  ASSERT_NO_FATAL_FAILURE(load(1, 1));
+  ASSERT_NO_FATAL_FAILURE(load(2, 2));
+  auto negotiate = reinterpret_cast<dx_plugin_negotiate_fn>(dlsym(library_, DX_PLUGIN_ENTRY_NAME));
+  dx_negotiate_request request{sizeof(request), DX_ABI_VERSION + 1, DX_ABI_VERSION + 1, &get_proc};
+  dx_plugin_info info{};
+  info.struct_size = sizeof(info);
+  EXPECT_EQ(negotiate(&request, &info), DX_ABI_MISMATCH);
+  EXPECT_EQ(info.abi_version, DX_ABI_VERSION);
 }
 
 }  // namespace

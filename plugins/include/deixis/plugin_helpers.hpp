@@ -49,15 +49,37 @@ struct Description {
   dx_result (*init)(const dx_host_info*, void**, char*, size_t) = nullptr;
   void (*shutdown)(void*) = nullptr;
   const dx_device_api* device = nullptr;  // device plugins only
+  // The oldest ABI version the plugin speaks; it always speaks up to DX_ABI_VERSION.
+  // 0: the kind's default: 1 for animation plugins (ABI 2 changed only the device part:
+  // dx_plugin_info, dx_host_info and the host functions of operations are those of ABI 1),
+  // DX_ABI_VERSION for device plugins (a device plugin that also speaks ABI 1 says so).
+  uint32_t min_abi_version = 0;
 };
 
-// The whole of dx_plugin_negotiate for a plugin that speaks DX_ABI_VERSION.
+// The oldest ABI version a plugin described by `d` speaks.
+inline uint32_t min_abi_version(const Description& d) {
+  if (d.min_abi_version != 0) return d.min_abi_version;
+  return d.kind == DX_PLUGIN_KIND_ANIMATION ? 1u : DX_ABI_VERSION;
+}
+
+// The ABI version a plugin speaking [plugin_min, DX_ABI_VERSION] chooses from a host speaking
+// [host_min, host_max]: the newest both speak, or 0 when there is none.
+inline uint32_t choose_abi_version(uint32_t host_min, uint32_t host_max, uint32_t plugin_min) {
+  const uint32_t high = host_max < DX_ABI_VERSION ? host_max : DX_ABI_VERSION;
+  const uint32_t low = host_min > plugin_min ? host_min : plugin_min;
+  return low <= high ? high : 0u;
+}
+
+// The whole of dx_plugin_negotiate: picks the newest ABI version the host and the plugin both
+// speak. Without one it returns DX_ABI_MISMATCH and leaves DX_ABI_VERSION in
+// info->abi_version, so the host can say "host speaks 3..3, plugin asks for 2".
 inline dx_result negotiate(const dx_negotiate_request* request, dx_plugin_info* info, const Description& d) {
   if (request == nullptr || info == nullptr || request->struct_size < sizeof(dx_negotiate_request) ||
       info->struct_size < sizeof(dx_plugin_info))
     return DX_INVALID_ARGUMENT;
-  info->abi_version = DX_ABI_VERSION;  // the version wanted, also when it is refused
-  if (request->min_abi_version > DX_ABI_VERSION || request->max_abi_version < DX_ABI_VERSION) return DX_ABI_MISMATCH;
+  const uint32_t chosen = choose_abi_version(request->min_abi_version, request->max_abi_version, min_abi_version(d));
+  info->abi_version = chosen != 0 ? chosen : DX_ABI_VERSION;  // the version wanted, also when refused
+  if (chosen == 0) return DX_ABI_MISMATCH;
   info->kind = d.kind;
   info->name = d.name;
   info->version = d.version;
