@@ -38,10 +38,9 @@ ops::Ray ray_at(const ops::BlendOutcome& result, double t_s) {
 
 }  // namespace
 
-PointingSession::PointingSession(PointingOptions options) : options_(std::move(options)) {
+PointingSession::PointingSession(const PluginHost& host, PointingOptions options)
+    : options_(std::move(options)), host_(&host) {
   // The demonstrated arm now (so a bad file shows at start); the mirrored arm when first needed.
-  const std::string dir = options_.executable_dir.empty() ? ops::current_executable_dir() : options_.executable_dir;
-  host_ = ops::open_plugins(dir, options_.plugin_paths);
   auto source = ops::load_cluster_source(*host_, kCommand, options_.db_path, options_.cluster);
   if (source) {
     if (auto op = ops::require_operation(*host_, kCommand, "blend.inverse"); !op) source = op.error();
@@ -64,23 +63,15 @@ Result<const ops::ClusterSource*> PointingSession::source_for(dx::Arm arm) {
   return sources_.back().get();
 }
 
-render::ViewerHooks PointingSession::hooks() {
-  render::ViewerHooks hooks;
-  hooks.on_update = [this](render::Stage& stage, double time_s) { update(stage, time_s); };
-  hooks.on_select = [this](render::Stage& stage, int object) { select(stage, object); };
-  hooks.panels.push_back([this] { draw_panel(); });
-  return hooks;
-}
-
-void PointingSession::select(render::Stage&, int) {
-  // Solved on the next update, which knows the time; selecting the same object again replays.
-  handled_selection_ = -2;
-}
-
-void PointingSession::solve(const render::Stage& stage, int object) {
+void PointingSession::select(std::span<const render::ObjectDraw> objects, int object,
+                             const PointingCharacter& character, double time_s) {
   state_ = PointingState{};
-  if (object < 0 || size_t(object) >= stage.scene.objects.size()) return;  // cleared: status none
-  const render::ObjectDraw& target = stage.scene.objects[size_t(object)];
+  if (object < 0 || size_t(object) >= objects.size()) return;  // cleared: status none
+  solve(objects[size_t(object)], character);
+  if (state_.result) state_.start_time = time_s;
+}
+
+void PointingSession::solve(const render::ObjectDraw& target, const PointingCharacter& character) {
   state_.object = target.name;
   state_.target_world = target.anchor;
   auto fail = [&](std::string status, std::string reason) {
@@ -89,8 +80,7 @@ void PointingSession::solve(const render::Stage& stage, int object) {
     std::fprintf(stderr, "deixis: pointing at %s: %s\n", state_.object.c_str(), state_.reason.c_str());
   };
   if (!available()) return fail("unavailable", load_error_);
-  if (stage.scene.characters.empty()) return fail("error", "the stage has no character");
-  const render::CharacterDraw& character = stage.scene.characters.front();
+  if (character.joint_count == 0) return fail("error", "the stage has no character");
 
   // As `deixis point`: the target in the character's model space, the arm on its side (+X is
   // the character's left), the cluster mirrored when that arm was not demonstrated.
@@ -100,9 +90,9 @@ void PointingSession::solve(const render::Stage& stage, int object) {
   if (!source) return fail("error", source.error().message);
   const ops::ClusterSource& src = **source;
   const Skeleton& skeleton = src.cluster.skeleton;
-  if (character.joint_model.size() != skeleton.size())
+  if (character.joint_count != skeleton.size())
     return fail("error", fmt::format("the character has {} joints, cluster '{}' {}: it cannot show this gesture",
-                                     character.joint_model.size(), src.cluster.name, skeleton.size()));
+                                     character.joint_count, src.cluster.name, skeleton.size()));
 
   ops::BlendRequest request;
   request.target = model_target_m * src.units_per_metre;
@@ -120,30 +110,22 @@ void PointingSession::solve(const render::Stage& stage, int object) {
   if (!state_.reason.empty()) std::fprintf(stderr, "deixis: pointing at %s: %s\n", state_.object.c_str(), state_.reason.c_str());
 }
 
-void PointingSession::update(render::Stage& stage, double time_s) {
-  // Polling the selection also catches the one made at start (--select), which the viewer
-  // sets without calling on_select.
-  if (handled_selection_ != stage.scene.selected) {
-    handled_selection_ = stage.scene.selected;
-    solve(stage, stage.scene.selected);
-  }
-  if (!state_.result || !state_.source || stage.scene.characters.empty()) return;
-  if (!state_.start_time) state_.start_time = time_s;
+std::optional<Pose> PointingSession::pose(double time_s) {
+  if (!state_.result || !state_.source || !state_.start_time) return std::nullopt;
+  if (replay_requested_) state_.start_time = time_s;
+  replay_requested_ = false;
   const ops::BlendOutcome& result = *state_.result;
   const double stroke_s = double(state_.source->stroke_frame()) / result.motion.frame_rate;
   double t = std::max(0.0, time_s - *state_.start_time);
   if (options_.hold_stroke) t = std::min(t, stroke_s);
   state_.played_s = t;
   // sample() clamps to the motion: after its end the trainer stays in the final (rest) frame.
-  render::CharacterDraw& character = stage.scene.characters.front();
-  character.joint_model = model_matrices(state_.source->cluster.skeleton, sample(result.motion, t));
-  draw_debug(stage, character.joint_model);
+  return sample(result.motion, t);
 }
 
-void PointingSession::draw_debug(render::Stage& stage, const std::vector<glm::mat4>& joint_model) {
+void PointingSession::draw_debug(render::DebugDraw& debug, const glm::mat4& transform) {
+  if (!state_.result || !state_.source) return;
   const ops::BlendOutcome& result = *state_.result;
-  const glm::mat4& transform = stage.scene.characters.front().transform;
-  render::DebugDraw& debug = stage.scene.debug;
   const glm::vec3 target = state_.target_world;
   if (show_cone_) {
     const glm::vec3 apex = to_world(transform, result.cone_apex);
@@ -151,7 +133,6 @@ void PointingSession::draw_debug(render::Stage& stage, const std::vector<glm::ma
                radians(result.cone_half_angle_deg), kConeColor);
   }
   // The finger ray of the pose drawn now: it sweeps with the arm and meets the target at the stroke.
-  (void)joint_model;
   const ops::Ray ray = ray_at(result, state_.played_s);
   state_.drawn_ray_world = {to_world(transform, ray.origin), to_world_dir(transform, ray.direction)};
   state_.drawn = true;
@@ -200,7 +181,7 @@ void PointingSession::draw_panel() {
     ImGui::Text("Final error: %.4f mm / %.4f deg", r.final_error_mm, r.final_error_deg);
     ImGui::Text("Max correction: %.2f deg", r.max_correction_deg);
     ImGui::Text("Solve: %.3f ms", r.solve_ms);
-    if (ImGui::Button("Replay")) state_.start_time.reset();
+    if (ImGui::Button("Replay")) replay_requested_ = true;
   }
   ImGui::Checkbox("Cone", &show_cone_);
   ImGui::SameLine();

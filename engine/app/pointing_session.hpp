@@ -2,14 +2,17 @@
 // Pointing in `deixis run`: selecting an object makes the trainer perform the gesture
 // synthesized by inverse blending towards the object's anchor, through the operation
 // "blend.inverse" of the plugin host (engine/ops; "motion.mirror" for the other arm).
-// The session loads the gesture cluster once, and gives the viewer its hooks:
-//   on_select / a changed stage selection -> solve, play the motion from its first frame;
-//   on_update -> the motion's pose at the elapsed time, the cone, finger ray, target marker
-//                and hand trajectory (each toggled in the panel);
-//   panels    -> the "Pointing" panel (status, reason, arm, weights, iterations, errors).
-// A database that cannot be loaded is not fatal: the viewer runs and the panel says why.
+// The session loads the gesture cluster once; the runtime's pointing systems
+// (pointing_systems.hpp) call it in their phases:
+//   select()     input: a new selection -> solve, the motion starts now;
+//   pose()       animate: the motion's pose at the current time;
+//   draw_debug() present: the cone, finger ray, target marker and hand trajectory (each
+//                toggled in the panel);
+//   draw_panel() the "Pointing" panel (status, reason, arm, weights, iterations, errors).
+// A database that cannot be loaded is not fatal: the app runs and the panel says why.
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,7 +21,8 @@
 #include "deixis/ops/blend.hpp"
 #include "deixis/ops/cluster_source.hpp"
 #include "deixis/plugin/plugin_host.hpp"
-#include "deixis/render/viewer.hpp"
+#include "deixis/anim/motion.hpp"
+#include "deixis/render/scene.hpp"
 
 namespace dx::app {
 
@@ -26,10 +30,12 @@ struct PointingOptions {
   std::string db_path;          // resolved path of the gesture database
   std::string cluster = "point";
   bool hold_stroke = false;     // stay in the stroke posture instead of returning to rest
-  // Plugins: <executable_dir>/plugins ("" : the running executable's folder), DEIXIS_PLUGIN_PATH,
-  // and these extra folders first (--plugin-path).
-  std::string executable_dir;
-  std::vector<std::string> plugin_paths;
+};
+
+// The character the session points with.
+struct PointingCharacter {
+  glm::mat4 transform{1.0f};    // model space -> world
+  size_t joint_count = 0;
 };
 
 // What the last selection gave; also what `deixis run --report` writes.
@@ -41,7 +47,7 @@ struct PointingState {
   std::optional<ops::BlendOutcome> result;
   const ops::ClusterSource* source = nullptr;
   std::vector<glm::vec3> hand_path_world;  // wrist over the whole motion (trajectory)
-  std::optional<double> start_time;        // viewer time of the motion's first frame
+  std::optional<double> start_time;        // world time of the motion's first frame
   double played_s = 0.0;                   // motion time at the last update
   ops::Ray drawn_ray_world;                // finger ray of the last drawn pose
   bool drawn = false;
@@ -49,33 +55,36 @@ struct PointingState {
 
 class PointingSession {
  public:
-  // Loads the cluster (the demonstrated arm); on failure the session stays unavailable and
-  // load_error() says why.
-  explicit PointingSession(PointingOptions options);
+  // Loads the cluster (the demonstrated arm) through `host`'s operations; on failure the
+  // session stays unavailable and load_error() says why. `host` must outlive the session.
+  PointingSession(const PluginHost& host, PointingOptions options);
 
   const std::string& load_error() const { return load_error_; }
   bool available() const { return load_error_.empty(); }
   const PointingState& state() const { return state_; }
 
-  render::ViewerHooks hooks();
   nlohmann::ordered_json report_json() const;
 
-  // Hook bodies (public for the hooks' lambdas).
-  void select(render::Stage& stage, int object);
-  void update(render::Stage& stage, double time_s);
+  // Solves towards objects[object].anchor (-1 or out of range: clears); the gesture starts at
+  // time_s. Selecting the same object again replays it.
+  void select(std::span<const render::ObjectDraw> objects, int object, const PointingCharacter& character,
+              double time_s);
+  // The gesture's pose at time_s (clamped to the motion), or nothing when no gesture plays.
+  std::optional<Pose> pose(double time_s);
+  // Cone, finger ray, target and trajectory for the pose of the last pose() call.
+  void draw_debug(render::DebugDraw& debug, const glm::mat4& character_transform);
   void draw_panel();
 
  private:
   Result<const ops::ClusterSource*> source_for(dx::Arm arm);
-  void solve(const render::Stage& stage, int object);
-  void draw_debug(render::Stage& stage, const std::vector<glm::mat4>& joint_model);
+  void solve(const render::ObjectDraw& target, const PointingCharacter& character);
 
   PointingOptions options_;
   std::string load_error_;
-  std::unique_ptr<PluginHost> host_;
+  const PluginHost* host_;
   std::vector<std::unique_ptr<ops::ClusterSource>> sources_;  // one per arm, loaded on demand
   PointingState state_;
-  int handled_selection_ = -1;
+  bool replay_requested_ = false;  // the panel's Replay button: restart at the next pose()
   bool show_cone_ = true;
   bool show_ray_ = true;
   bool show_trajectory_ = true;

@@ -165,8 +165,9 @@ void App::Impl::apply_device_actions(int frame) {
 
 double App::Impl::frame_seconds(std::chrono::steady_clock::time_point now) {
   // Virtual time, and offscreen playback (slower than real time on a CPU renderer), advance
-  // by whole frames; a window runs on the wall clock.
-  if (options.virtual_time || !frontend->windowed() || !last_frame) return 1.0 / options.frame_hz;
+  // by whole frames; a scripted window run (--frames) by 1/30 s; otherwise the wall clock.
+  if (options.virtual_time || !frontend->windowed()) return 1.0 / options.frame_hz;
+  if (options.frames > 0 || !last_frame) return 1.0 / 30.0;
   return std::chrono::duration<double>(now - *last_frame).count();
 }
 

@@ -50,7 +50,7 @@ struct AppOptions {
   bool minimise = false;             // minimise after a third of `frames`, restore a second later
   std::string select;                // object selected at start
   bool virtual_time = false;         // fixed frame durations, devices on the world clock
-  double frame_hz = 30.0;            // virtual time: frames per second; also offscreen in real time
+  double frame_hz = 10.0;            // scenario time per frame offscreen and in virtual time (1 / frame_hz s)
   double input_hz = 1000.0;          // fixed steps per second (device input, animation, IK)
   std::vector<DeviceSpec> devices;  // opened at start
   std::vector<DeviceAction> device_actions;

@@ -1,18 +1,35 @@
-// `deixis run`: the interactive viewer (window), or an offscreen playback without a display.
+// `deixis run`: the live runtime (engine/runtime). A window when a display is reachable, else
+// offscreen frames; device plugins opened with --device stream into the ECS world; selecting
+// an object makes the trainer point at it (through the blend.inverse operation).
 #include <cstdio>
 #include <filesystem>
-
-#include "deixis/app/command.hpp"
-#include "deixis/render/stage.hpp"
-#include "deixis/render/viewer.hpp"
-#if DEIXIS_RUN_POINTING
 #include <fstream>
 
-#include "deixis/app/pointing_session.hpp"
-#endif
+#include "deixis/app/command.hpp"
+#include "deixis/app/pointing_systems.hpp"
+#include "deixis/render/stage.hpp"
+#include "deixis/runtime/app.hpp"
 
 namespace dx::app {
 namespace {
+
+// "FRAME NAME key=value ..." (replace the first device at FRAME) or "FRAME" (close it).
+Result<runtime::DeviceAction> parse_action(const std::string& text, runtime::DeviceAction::Kind kind) {
+  runtime::DeviceAction action;
+  action.kind = kind;
+  size_t used = 0;
+  try {
+    action.frame = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || action.frame < 0) return make_error("'{}': expected FRAME first (a frame number >= 0)", text);
+  if (kind == runtime::DeviceAction::Close) return action;
+  auto spec = DeviceSpec::parse(text.substr(used));
+  if (!spec) return make_error("'{}': {}", text, spec.error().message);
+  action.spec = *spec;
+  return action;
+}
 
 struct RunJob {
   std::string scenario = "content/scenarios/default.json";
@@ -28,49 +45,96 @@ struct RunJob {
   bool no_pointing = false;
   bool hold_stroke = false;
   std::string report;
-  render::ViewerOptions viewer;
+  bool timings = false;
+  std::string clock = "real";
+  std::vector<std::string> devices;
+  std::vector<std::string> replace_at;
+  std::vector<std::string> close_at;
+  double stall_s = 2.0;
+  runtime::AppOptions app;
 
-  int Run() {
+  Status configure(const AppContext& context) {
+    (void)context;
     auto size = render::parse_size(this->size);
-    if (!size) return fail(size.error().message);
-    viewer.renderer.width = size->x;
-    viewer.renderer.height = size->y;
-    viewer.renderer.gpu.gpu = gpu;
-    viewer.renderer.gpu.validation = validation;
-    viewer.renderer.shader_dir = shader_dir;
-    viewer.renderer.msaa = !no_msaa;
-    viewer.vsync = !no_vsync;
+    if (!size) return size.error();
+    app.renderer.width = size->x;
+    app.renderer.height = size->y;
+    app.renderer.gpu.gpu = gpu;
+    app.renderer.gpu.validation = validation;
+    app.renderer.shader_dir = shader_dir;
+    app.renderer.msaa = !no_msaa;
+    app.vsync = !no_vsync;
+    if (clock != "real" && clock != "virtual") return make_error("--clock '{}': expected real or virtual", clock);
+    app.virtual_time = clock == "virtual";
+    if (!(stall_s > 0.0)) return make_error("--stall-timeout {}: expected seconds > 0", stall_s);
+    app.watchdog.stall_after_s = stall_s;
     const std::string scenario_path = resolve_content_path(scenario);
-    const bool bare_character = !character.empty() && scenario == "content/scenarios/default.json" &&
-                                !std::filesystem::exists(scenario_path);
-    viewer.stage.scenario_path = (scenario == "none" || bare_character) ? "" : scenario_path;
-    viewer.stage.character_path = character.empty() ? "" : resolve_content_path(character);
-#if DEIXIS_RUN_POINTING
-    // Pointing (docs/rendering.md): a database that cannot be loaded leaves the viewer running;
-    // the panel and one line here say why.
-    std::unique_ptr<PointingSession> pointing;
+    const bool bare_character =
+        !character.empty() && scenario == "content/scenarios/default.json" && !std::filesystem::exists(scenario_path);
+    app.stage.scenario_path = (scenario == "none" || bare_character) ? "" : scenario_path;
+    app.stage.character_path = character.empty() ? "" : resolve_content_path(character);
+    for (const std::string& text : devices) {
+      auto spec = DeviceSpec::parse(text);
+      if (!spec) return make_error("--device '{}': {}", text, spec.error().message);
+      app.devices.push_back(*spec);
+    }
+    for (const std::string& text : replace_at) {
+      auto action = parse_action(text, runtime::DeviceAction::Replace);
+      if (!action) return make_error("--replace-device {}", action.error().message);
+      app.device_actions.push_back(*action);
+    }
+    for (const std::string& text : close_at) {
+      auto action = parse_action(text, runtime::DeviceAction::Close);
+      if (!action) return make_error("--close-device {}", action.error().message);
+      app.device_actions.push_back(*action);
+    }
+    return {};
+  }
+
+  int Run(const AppContext& context) {
+    if (Status s = configure(context); !s) {
+      print_error(s.message());
+      return kExitUsage;
+    }
+    PluginHost host(PluginHostOptions::from(context.executable_dir, context.options.plugin_paths));
+    (void)host.load_all();  // bad plugins are listed as failed; the app goes on without them
+    auto created = runtime::App::create(app, host);
+    if (!created) return fail(created.error().message);
+    runtime::App& runtime_app = **created;
+    std::unique_ptr<PointingFeature> pointing;
     if (!no_pointing) {
-      pointing = std::make_unique<PointingSession>(PointingOptions{resolve_content_path(db), cluster, hold_stroke});
-      if (!pointing->available()) std::fprintf(stderr, "deixis: pointing unavailable: %s\n", pointing->load_error().c_str());
+      pointing = std::make_unique<PointingFeature>(
+          runtime_app, PointingOptions{resolve_content_path(db), cluster, hold_stroke});
+      if (!pointing->available())
+        std::fprintf(stderr, "deixis: pointing unavailable: %s\n", pointing->load_error().c_str());
     }
-    auto result = pointing ? render::run_viewer(viewer, pointing->hooks()) : render::run_viewer(viewer);
-    if (!result) return fail(result.error().message);
+    const Status ran = runtime_app.run();
     if (!report.empty()) {
-      const nlohmann::ordered_json json = pointing ? pointing->report_json() : nlohmann::ordered_json{{"status", "off"}};
-      std::ofstream out(report);
-      if (!(out << json.dump(2) << "\n")) return fail(report + ": cannot write the report");
+      if (Status s = write_report(runtime_app, pointing.get()); !s) return fail(s.message());
     }
-#else
-    auto result = render::run_viewer(viewer);
-    if (!result) return fail(result.error().message);
-#endif
-    if (!result->windowed) std::fprintf(stderr, "deixis: wrote %d frames to %s\n", result->frames_drawn, result->frames_dir.c_str());
-    if (result->minimised_waits > 0)
-      std::fprintf(stderr, "deixis: the window was minimised for %d waits\n", result->minimised_waits);
-    if (result->validation.errors + result->validation.warnings > 0)
-      return fail(fmt::format("vulkan validation reported {} errors and {} warnings", result->validation.errors,
-                              result->validation.warnings));
+    if (!ran) return fail(ran.message());
+    const runtime::AppResult& result = runtime_app.result();
+    if (!result.windowed && !result.frames_dir.empty())
+      std::fprintf(stderr, "deixis: wrote %d frames to %s\n", result.frames_drawn, result.frames_dir.c_str());
+    if (result.minimised_waits > 0)
+      std::fprintf(stderr, "deixis: the window was minimised for %d waits\n", result.minimised_waits);
+    if (result.validation.errors + result.validation.warnings > 0)
+      return fail(fmt::format("vulkan validation reported {} errors and {} warnings", result.validation.errors,
+                              result.validation.warnings));
     return kExitOk;
+  }
+
+  // The pointing result (as before) plus the runtime's devices and systems.
+  Status write_report(const runtime::App& runtime_app, const PointingFeature* pointing) const {
+    nlohmann::ordered_json json =
+        pointing ? pointing->session().report_json() : nlohmann::ordered_json{{"status", "off"}};
+    // Measured timings differ from run to run; virtual-time reports leave them out (null)
+    // unless --timings asks for them, so two such reports compare byte for byte.
+    const nlohmann::ordered_json runtime_json = runtime_app.report(timings || !app.virtual_time);
+    for (auto it = runtime_json.begin(); it != runtime_json.end(); ++it) json[it.key()] = it.value();
+    std::ofstream out(report);
+    if (!(out << json.dump(2) << "\n")) return make_error("{}: cannot write the report", report);
+    return {};
   }
 
   static int fail(const std::string& message) {
@@ -79,31 +143,51 @@ struct RunJob {
   }
 };
 
+void add_device_options(CLI::App* command, RunJob& job) {
+  command->add_option("--device", job.devices, "Open a device at start: \"PLUGIN key=value ...\" (repeatable)");
+  command->add_option("--replace-device", job.replace_at,
+                      "\"FRAME PLUGIN key=value ...\": replace the first device before that frame (repeatable)");
+  command->add_option("--close-device", job.close_at, "FRAME: close the first device before that frame (repeatable)");
+  command->add_option("--stall-timeout", job.stall_s, "Seconds without a valid sample before a device is stalled")
+      ->capture_default_str();
+  command->add_option("--clock", job.clock, "real, or virtual: fixed frames, devices on the world's clock (repeatable runs)")
+      ->capture_default_str();
+  command->add_option("--input-hz", job.app.input_hz, "Fixed steps per second: device input, animation, IK (1..1000)")
+      ->capture_default_str();
+  command->add_option("--frame-hz", job.app.frame_hz, "Frames per second of scenario time offscreen and in virtual time")
+      ->capture_default_str();
+}
+
+void add_view_options(CLI::App* command, RunJob& job) {
+  command->add_option("--scenario", job.scenario, "Scenario file ('none': the character alone)")->capture_default_str();
+  command->add_option("--character", job.character, "Character glTF/GLB (default: the scenario's)");
+  command->add_option("--size", job.size, "Window size WIDTHxHEIGHT")->capture_default_str();
+  command->add_option("--frames", job.app.frames, "Stop after N frames (0: until closed; offscreen 30)");
+  command->add_flag("--offscreen", job.app.offscreen, "Never open a window: render offscreen");
+  command->add_option("--screenshot", job.app.screenshot, "Write the last frame to this PNG");
+  command->add_option("--resize", job.app.resize_to, "Resize the window to WxH halfway through --frames");
+  command->add_flag("--minimise", job.app.minimise, "Minimise the window after a third of --frames, restore it a second later");
+  command->add_option("--select", job.app.select, "Object selected at start");
+  command->add_option("--frames-dir", job.app.offscreen_dir, "Offscreen: folder for the frames ('-': write none)");
+  command->add_option("--gpu", job.gpu, "Use the Vulkan device whose name contains this (also DEIXIS_GPU)");
+  command->add_option("--shader-dir", job.shader_dir, "Folder of compiled shaders (also DEIXIS_SHADER_DIR)");
+  command->add_flag("--no-vsync", job.no_vsync, "Present without waiting for vertical sync");
+  command->add_flag("--no-msaa", job.no_msaa, "Disable 4x multisampling");
+  command->add_flag("--validation", job.validation, "Enable Vulkan validation layers; any message fails");
+}
+
 void setup(CLI::App& root, AppContext& context) {
   auto job = std::make_shared<RunJob>();
-  CLI::App* command = root.add_subcommand("run", "Interactive viewer: orbit/pan/zoom, click objects to select them");
-  command->add_option("--scenario", job->scenario, "Scenario file ('none': the character alone)")->capture_default_str();
-  command->add_option("--character", job->character, "Character glTF/GLB (default: the scenario's)");
-  command->add_option("--size", job->size, "Window size WIDTHxHEIGHT")->capture_default_str();
-  command->add_option("--frames", job->viewer.frames, "Stop after N frames (0: run until closed)");
-  command->add_option("--screenshot", job->viewer.screenshot, "Write the last frame to this PNG");
-  command->add_option("--resize", job->viewer.resize_to, "Resize the window to WxH halfway through --frames");
-  command->add_flag("--minimise", job->viewer.minimise, "Minimise the window after a third of --frames, restore it a second later");
-  command->add_option("--select", job->viewer.select, "Object selected at start");
-  command->add_option("--frames-dir", job->viewer.offscreen_dir, "Without a display: folder for the frames");
-  command->add_option("--gpu", job->gpu, "Use the Vulkan device whose name contains this (also DEIXIS_GPU)");
-  command->add_option("--shader-dir", job->shader_dir, "Folder of compiled shaders (also DEIXIS_SHADER_DIR)");
-  command->add_flag("--no-vsync", job->no_vsync, "Present without waiting for vertical sync");
-  command->add_flag("--no-msaa", job->no_msaa, "Disable 4x multisampling");
-  command->add_flag("--validation", job->validation, "Enable Vulkan validation layers; any message fails");
-#if DEIXIS_RUN_POINTING
+  CLI::App* command = root.add_subcommand("run", "The live runtime: devices, pointing, orbit/pan/zoom, click to select");
+  add_view_options(command, *job);
+  add_device_options(command, *job);
   command->add_option("--db", job->db, "Gesture database for pointing")->capture_default_str();
   command->add_option("--cluster", job->cluster, "Cluster of pointing examples")->capture_default_str();
   command->add_flag("--no-pointing", job->no_pointing, "Selecting an object does not make the trainer point");
   command->add_flag("--hold-stroke", job->hold_stroke, "Hold the stroke posture instead of returning to rest");
-  command->add_option("--report", job->report, "Write the last pointing result as JSON at exit");
-#endif
-  command->callback([job, &context] { context.exit_code = job->Run(); });
+  command->add_option("--report", job->report, "Write the pointing result, devices and systems as JSON at exit");
+  command->add_flag("--timings", job->timings, "Put measured timings in a virtual-time report too");
+  command->callback([job, &context] { context.exit_code = job->Run(context); });
 }
 
 }  // namespace

@@ -1,0 +1,29 @@
+#pragma once
+// Pointing as systems of the runtime (`deixis run`):
+//   input    gesture_request   a changed Selection becomes a GestureRequest entity
+//   animate  gesture_playback  requests are solved (blend.inverse through the plugin host);
+//                              the playing gesture sets the character's pose
+//   present  pointing_debug    cone, finger ray, target and trajectory into the Scene's debug draw
+// plus the "Pointing" panel.
+#include <memory>
+#include <string>
+
+#include "deixis/app/pointing_session.hpp"
+#include "deixis/runtime/app.hpp"
+
+namespace dx::app {
+
+class PointingFeature {
+ public:
+  // Adds the systems and the panel to `app`; both must outlive the app's frames.
+  PointingFeature(runtime::App& app, PointingOptions options);
+
+  bool available() const { return session_->available(); }
+  const std::string& load_error() const { return session_->load_error(); }
+  const PointingSession& session() const { return *session_; }
+
+ private:
+  std::unique_ptr<PointingSession> session_;
+};
+
+}  // namespace dx::app
