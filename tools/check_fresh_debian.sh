@@ -76,6 +76,8 @@ if ((reuse == 0)) || [ ! -d "$work" ]; then
   chmod 0440 "$work/etc/sudoers.d/$user"
 fi
 cp /etc/resolv.conf "$work/etc/resolv.conf" 2>/dev/null || true
+# As on an installed machine, the host name resolves (else sudo warns on every call).
+grep -qw "$(hostname)" "$work/etc/hosts" 2>/dev/null || echo "127.0.1.1 $(hostname)" >>"$work/etc/hosts"
 mkdir -p "$cache"
 mount_in -t proc proc "$work/proc"
 mount_in --bind /dev "$work/dev"
