@@ -2,6 +2,9 @@
 
 #include <cstring>
 
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
 #include "deixis/ops/operation.hpp"
 
 namespace dx::ops {
@@ -43,7 +46,6 @@ void fill_cluster(Args& args, const ClusterSource& source, const dx_skeleton_vie
   args.pointer_tip = arm.pointer_tip;
   args.head = arm.head;
   args.hand_axis = to_dx(arm.hand_axis);
-  args.units_per_metre = source.units_per_metre;
   args.tip_offset = source.tip_offset;
 }
 
@@ -100,17 +102,57 @@ constexpr uint32_t kMaxIterations = 8;
 
 BlendClient::BlendClient(const PluginHost& host, std::string command, const ClusterSource& source)
     : host_(&host), command_(std::move(command)), source_(&source), skeleton_(source.skeleton()),
-      motions_(source.motions) {}
+      motions_(source.motions) {
+  prepare();
+}
+
+void BlendClient::prepare() {
+  const dx_operation_desc* inverse = host_->find_operation("blend.inverse");
+  if (inverse == nullptr) {
+    unprepared_reason_ = "no blend.inverse";  // solve() says so with the search path
+    return;
+  }
+  if (inverse->version < 3 || host_->find_operation("blend.prepare") == nullptr) {
+    unprepared_reason_ = fmt::format("blend.inverse version {} without blend.prepare: the cluster is copied per call",
+                                     inverse->version);
+    return;
+  }
+  dx_blend_prepare_args args{};
+  args.struct_size = sizeof(args);
+  fill_cluster(args, *source_, skeleton_.view(), motions_.views);
+  dx_blend_prepare_results results{};
+  results.struct_size = sizeof(results);
+  if (Status s = host_->invoke("blend.prepare", &args, &results); !s) {
+    // solve() then passes the views, and blend.inverse gives the same reason for them.
+    unprepared_reason_ = s.message();
+    spdlog::debug("{}: {}", command_, unprepared_reason_);
+    return;
+  }
+  cluster_ = results.cluster;
+}
+
+BlendClient::~BlendClient() {
+  if (cluster_ == nullptr) return;
+  dx_blend_release_args args{};
+  args.struct_size = sizeof(args);
+  args.cluster = cluster_;
+  dx_blend_release_results results{};
+  results.struct_size = sizeof(results);
+  if (Status s = host_->invoke("blend.release", &args, &results); !s) spdlog::warn("{}: {}", command_, s.message());
+}
 
 dx_blend_inverse_args BlendClient::args_for(const BlendRequest& request) const {
   dx_blend_inverse_args args{};
   args.struct_size = sizeof(args);
+  // The views too: an older blend.inverse reads them (and not `cluster`, beyond its struct).
   fill_cluster(args, *source_, skeleton_.view(), motions_.views);
+  args.units_per_metre = source_->units_per_metre;
   args.target = to_dx(request.target);
   args.cone_half_angle_deg = request.cone_half_angle_deg;
   args.origin = request.eyes ? 1u : 0u;
   args.max_iterations = kMaxIterations;
   args.ik_solver = uint32_t(request.ik);
+  args.cluster = cluster_;
   return args;
 }
 
@@ -130,6 +172,7 @@ Result<std::vector<LooScores>> run_loo(const PluginHost& host, std::string_view 
   dx_blend_loo_args args{};
   args.struct_size = sizeof(args);
   fill_cluster(args, source, skeleton.view(), motions.views);
+  args.units_per_metre = source.units_per_metre;
   args.ik_solver = uint32_t(request.ik);
   args.compare_joint_count = uint32_t(compare.size());
   args.compare_joints = compare.data();

@@ -1,7 +1,7 @@
 #pragma once
 // Inverse blending through the operations "blend.inverse" and "blend.loo"
 // (plugins/inverse_blending, docs/inverse_blending.md):
-//   dx::ops::BlendClient client(host, "point", source);      // marshals the cluster once
+//   dx::ops::BlendClient client(host, "point", source);      // marshals and prepares the cluster once
 //   dx::Result<dx::ops::BlendOutcome> r = client.solve({.target = p});
 //   dx::Result<std::vector<dx::ops::LooScores>> s = dx::ops::run_loo(host, "eval loo", source, d, ik);
 #include <string>
@@ -66,24 +66,40 @@ struct BlendOutcome {
 // "ok", "unreachable", "insufficient_examples".
 const char* blend_status_name(uint32_t status);
 
-// A cluster marshalled once for any number of blend.inverse calls. `source` and `host` must
-// outlive the client.
+// A cluster marshalled once for any number of blend.inverse calls. When the plugin has
+// "blend.prepare" (blend.inverse version 3 and later) the client prepares the cluster there
+// once and passes the handle with every call, releasing it ("blend.release") when destroyed;
+// else every call passes the views and the plugin copies and prepares them each time.
+// `source` and `host` must outlive the client, and the client must be destroyed before the
+// host unloads the plugin (its handle dies with the plugin).
 class BlendClient {
  public:
   BlendClient(const PluginHost& host, std::string command, const ClusterSource& source);
+  ~BlendClient();
+  BlendClient(const BlendClient&) = delete;
+  BlendClient& operator=(const BlendClient&) = delete;
 
   // Fails when no plugin provides blend.inverse (the error names the command and the search
   // path) or when the operation fails (its reason).
   Result<BlendOutcome> solve(const BlendRequest& request) const;
 
+  // Whether calls use a cluster prepared by blend.prepare (else the views are copied per call).
+  bool prepared() const { return cluster_ != nullptr; }
+  // Why there is no prepared cluster ("" when there is one): no blend.prepare, an older
+  // blend.inverse, or blend.prepare's reason.
+  const std::string& unprepared_reason() const { return unprepared_reason_; }
+
  private:
   dx_blend_inverse_args args_for(const BlendRequest& request) const;
+  void prepare();
 
   const PluginHost* host_;
   std::string command_;
   const ClusterSource* source_;
   SkeletonData skeleton_;
   MotionSet motions_;
+  dx_blend_cluster cluster_ = nullptr;
+  std::string unprepared_reason_;
 };
 
 // Per method, one score per left-out example (blend.loo).

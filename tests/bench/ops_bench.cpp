@@ -1,7 +1,10 @@
 // The cost of the ABI: one blend.inverse solve on the default database cluster, directly
-// through the library (dx::blend::solve on a prepared cluster) and through the plugin host
-// (dx::ops::BlendClient -> PluginHost::invoke -> the plugin converts the views, prepares the
-// cluster and solves). Same targets, same solver. Run from the project root.
+// through the library (dx::blend::solve on a prepared cluster), through the plugin host the
+// way the app calls it (dx::ops::BlendClient: the cluster prepared once with blend.prepare,
+// each call passes the handle), and through the host with the views only (args.cluster NULL:
+// the plugin copies the views and prepares the cluster on every call, as before blend.inverse
+// version 3). Same targets, same solver. Run from the project root:
+//   build/bin/deixis_benchmarks --benchmark_filter=BlendInverse --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -9,6 +12,7 @@
 #include "deixis/inverse_blending/inverse_blending.hpp"
 #include "deixis/ops/blend.hpp"
 #include "deixis/ops/cluster_source.hpp"
+#include "deixis/ops/views.hpp"
 
 namespace {
 
@@ -77,6 +81,7 @@ void BM_BlendInverseThroughHost(benchmark::State& state) {
   if (!f.error.empty()) return state.SkipWithError(f.error.c_str());
   if (!f.host->find_operation("blend.inverse")) return state.SkipWithError("blend.inverse not loaded from " DEIXIS_PLUGIN_DIR);
   const dx::ops::BlendClient client(*f.host, "bench", *f.source);
+  if (!client.prepared()) return state.SkipWithError(client.unprepared_reason().c_str());
   dx::ops::BlendRequest request;
   size_t i = 0;
   for (auto _ : state) {
@@ -86,5 +91,53 @@ void BM_BlendInverseThroughHost(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BlendInverseThroughHost)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
+// The copy path: blend.inverse with the views and no prepared cluster, as BlendClient::solve
+// passes them (same buffers and fields), only `cluster` left NULL.
+void BM_BlendInverseThroughHostViews(benchmark::State& state) {
+  const OpsFixture& f = fixture();
+  if (!f.error.empty()) return state.SkipWithError(f.error.c_str());
+  if (!f.host->find_operation("blend.inverse")) return state.SkipWithError("blend.inverse not loaded from " DEIXIS_PLUGIN_DIR);
+  const dx::ops::SkeletonData skeleton(f.source->skeleton());
+  const dx::ops::MotionSet motions(f.source->motions);
+  const dx::ops::BlendArm& a = f.source->joints;
+  dx_blend_inverse_args args{};
+  args.struct_size = sizeof(args);
+  args.skeleton = skeleton.view();
+  args.example_count = uint32_t(motions.views.size());
+  args.examples = motions.views.data();
+  args.stroke_frame = uint32_t(f.source->stroke_frame());
+  args.clavicle = a.clavicle;
+  args.upper_arm = a.upper_arm;
+  args.forearm = a.forearm;
+  args.hand = a.hand;
+  args.pointer_base = a.pointer_base;
+  args.pointer_tip = a.pointer_tip;
+  args.head = a.head;
+  args.hand_axis = dx::ops::to_dx(a.hand_axis);
+  args.units_per_metre = f.source->units_per_metre;
+  args.tip_offset = f.source->tip_offset;
+  args.cone_half_angle_deg = 45.0f;
+  args.max_iterations = 8;
+  const size_t frames = f.source->cluster.frame_count, joints = f.source->skeleton().size();
+  size_t i = 0;
+  for (auto _ : state) {
+    dx::ops::MotionBuffer motion(frames, joints);
+    std::vector<float> weights(motions.views.size());
+    std::vector<dx_blend_iteration> history(8);
+    dx_blend_inverse_results results{};
+    results.struct_size = sizeof(results);
+    results.motion = motion.buffer();
+    results.weights = weights.data();
+    results.history = history.data();
+    results.history_capacity = uint32_t(history.size());
+    args.target = dx::ops::to_dx(f.targets[i++ % f.targets.size()]);
+    auto s = f.host->invoke("blend.inverse", &args, &results);
+    benchmark::DoNotOptimize(s);
+    auto m = motion.to_motion("point");
+    benchmark::DoNotOptimize(m);
+  }
+}
+BENCHMARK(BM_BlendInverseThroughHostViews)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
 }  // namespace

@@ -1,9 +1,12 @@
 // The blend.inverse operation through the C ABI and the plugin host.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <memory>
 
+#include "deixis/ops/blend.hpp"
+#include "deixis/ops/cluster_source.hpp"
 #include "deixis/plugin/plugin_host.hpp"
 #include "synthetic.hpp"
 
@@ -209,6 +212,260 @@ TEST(BlendInverseOperation, Version2FieldsMatchTheLibraryAndVersion1CallersStill
   EXPECT_EQ(v1.results.solve_cpu_ms, -7.0f);
   args.struct_size = DX_BLEND_INVERSE_ARGS_V1_SIZE - 4;
   EXPECT_FALSE(host->invoke("blend.inverse", &args, &v1.results).ok());
+}
+
+// blend.prepare / blend.release and blend.inverse's `cluster` handle (version 3).
+
+// blend.prepare's args from the cluster fields of blend.inverse's.
+dx_blend_prepare_args prepare_args(const dx_blend_inverse_args& a) {
+  dx_blend_prepare_args p{};
+  p.struct_size = sizeof(p);
+  p.skeleton = a.skeleton;
+  p.example_count = a.example_count;
+  p.examples = a.examples;
+  p.stroke_frame = a.stroke_frame;
+  p.clavicle = a.clavicle;
+  p.upper_arm = a.upper_arm;
+  p.forearm = a.forearm;
+  p.hand = a.hand;
+  p.pointer_base = a.pointer_base;
+  p.pointer_tip = a.pointer_tip;
+  p.head = a.head;
+  p.tip_offset = a.tip_offset;
+  p.hand_axis = a.hand_axis;
+  return p;
+}
+
+dx_blend_cluster prepare_on(const PluginHost& host, const dx_blend_inverse_args& a, dx_blend_prepare_results* out = nullptr) {
+  const dx_blend_prepare_args args = prepare_args(a);
+  dx_blend_prepare_results results{};
+  results.struct_size = sizeof(results);
+  const Status s = host.invoke("blend.prepare", &args, &results);
+  EXPECT_TRUE(s.ok()) << s.message();
+  if (out) *out = results;
+  return results.cluster;
+}
+
+Status release_on(const PluginHost& host, dx_blend_cluster cluster) {
+  dx_blend_release_args args{sizeof(args), cluster};
+  dx_blend_release_results results{sizeof(results)};
+  return host.invoke("blend.release", &args, &results);
+}
+
+// Everything blend.inverse wrote, byte for byte.
+void expect_identical(const AbiResults& a, const AbiResults& b, const std::vector<float>& wa, const std::vector<float>& wb) {
+  EXPECT_EQ(a.results.status, b.results.status);
+  EXPECT_EQ(a.results.motion.frame_count, b.results.motion.frame_count);
+  EXPECT_EQ(std::memcmp(a.roots.data(), b.roots.data(), a.roots.size() * sizeof(dx_vec3)), 0);
+  EXPECT_EQ(std::memcmp(a.rotations.data(), b.rotations.data(), a.rotations.size() * sizeof(dx_quat)), 0);
+  EXPECT_EQ(std::memcmp(a.rays.data(), b.rays.data(), a.rays.size() * sizeof(dx_ray)), 0);
+  EXPECT_EQ(wa, wb);
+  EXPECT_EQ(a.results.iterations, b.results.iterations);
+  EXPECT_EQ(a.results.final_error_mm, b.results.final_error_mm);
+  EXPECT_EQ(a.results.final_error_deg, b.results.final_error_deg);
+  EXPECT_EQ(a.results.blend_error_mm, b.results.blend_error_mm);
+  EXPECT_EQ(a.results.max_correction_deg, b.results.max_correction_deg);
+  EXPECT_EQ(std::memcmp(&a.results.cone_apex, &b.results.cone_apex, sizeof(dx_vec3)), 0);
+  EXPECT_EQ(std::memcmp(&a.results.final_ray, &b.results.final_ray, sizeof(dx_ray)), 0);
+  EXPECT_STREQ(a.results.reason, b.results.reason);
+}
+
+TEST(BlendPrepare, HandleGivesTheSameResultsAsTheViews) {
+  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  auto host = host_with({"inverse_blending", "ik"});
+  ASSERT_EQ(host->find_operation("blend.inverse")->version, 3u);
+  AbiCluster c;
+  const size_t frames = c.data.motions[0].frame_count(), joints = c.data.skeleton.size();
+  dx_blend_prepare_results info{};
+  const dx_blend_cluster cluster = prepare_on(*host, c.args, &info);
+  ASSERT_NE(cluster, nullptr);
+  EXPECT_EQ(info.frame_count, frames);
+  EXPECT_EQ(info.joint_count, joints);
+  EXPECT_EQ(info.example_count, c.views.size());
+
+  const glm::vec3 base = target_of(c);
+  for (uint32_t solver : {DX_BLEND_IK_BUILTIN, DX_BLEND_IK_LIMITS, DX_BLEND_IK_NOLIMITS}) {
+    for (const glm::vec3& offset : {glm::vec3(0.0f), glm::vec3(0.5f, -0.3f, 0.2f), glm::vec3(-4.0f, 3.0f, -6.0f)}) {
+      SCOPED_TRACE(testing::Message() << "ik_solver " << solver << " offset " << offset.x);
+      const glm::vec3 target = base + offset;
+      dx_blend_inverse_args args = c.args;
+      args.target = {target.x, target.y, target.z};
+      args.ik_solver = solver;
+      AbiResults copy(frames, joints), handle(frames, joints);
+      std::vector<float> wc(c.views.size()), wh(c.views.size());
+      copy.results.weights = wc.data();
+      handle.results.weights = wh.data();
+      copy.results.frame_rays = copy.rays.data();
+      handle.results.frame_rays = handle.rays.data();
+      ASSERT_TRUE(host->invoke("blend.inverse", &args, &copy.results).ok());
+      args.cluster = cluster;
+      const Status s = host->invoke("blend.inverse", &args, &handle.results);
+      ASSERT_TRUE(s.ok()) << s.message();
+      expect_identical(copy, handle, wc, wh);
+    }
+  }
+
+  // With a handle the views are not read: the plugin holds its own copy.
+  dx_blend_inverse_args args = c.args;
+  args.target = {base.x, base.y, base.z};
+  AbiResults before(frames, joints), after(frames, joints);
+  std::vector<float> wb(c.views.size()), wa(c.views.size());
+  before.results.weights = wb.data();
+  after.results.weights = wa.data();
+  args.cluster = cluster;
+  ASSERT_TRUE(host->invoke("blend.inverse", &args, &before.results).ok());
+  for (auto& r : c.rotations) std::fill(r.begin(), r.end(), dx_quat{0, 0, 0, 0});
+  args.skeleton = {};
+  args.examples = nullptr;
+  args.forearm = 0;
+  const Status s = host->invoke("blend.inverse", &args, &after.results);
+  ASSERT_TRUE(s.ok()) << s.message();
+  expect_identical(before, after, wb, wa);
+  EXPECT_TRUE(release_on(*host, cluster).ok());
+}
+
+TEST(BlendPrepare, ReleaseIsSafeForNullStaleAndForeignHandles) {
+  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  auto host = host_with({"inverse_blending"});
+  AbiCluster c;
+  EXPECT_TRUE(release_on(*host, nullptr).ok()) << "NULL is a no-op";
+
+  int not_a_cluster = 0;
+  const Status foreign = release_on(*host, reinterpret_cast<dx_blend_cluster>(&not_a_cluster));
+  ASSERT_FALSE(foreign.ok());
+  EXPECT_NE(foreign.message().find("not a cluster of blend.prepare"), std::string::npos) << foreign.message();
+  EXPECT_EQ(not_a_cluster, 0);
+
+  const dx_blend_cluster cluster = prepare_on(*host, c.args);
+  ASSERT_NE(cluster, nullptr);
+  ASSERT_TRUE(release_on(*host, cluster).ok());
+  const Status twice = release_on(*host, cluster);
+  ASSERT_FALSE(twice.ok()) << "a second release is refused, not a double free";
+  EXPECT_NE(twice.message().find("released already"), std::string::npos) << twice.message();
+
+  // blend.inverse with a released or foreign handle: an invalid argument with the reason, once prefixed.
+  const size_t frames = c.data.motions[0].frame_count(), joints = c.data.skeleton.size();
+  for (dx_blend_cluster bad : {cluster, reinterpret_cast<dx_blend_cluster>(&not_a_cluster)}) {
+    dx_blend_inverse_args args = c.args;
+    args.cluster = bad;
+    AbiResults out(frames, joints);
+    const Status s = host->invoke("blend.inverse", &args, &out.results);
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.message(), "operation 'blend.inverse': args.cluster is not a cluster of blend.prepare of this plugin "
+                           "(released already?)");
+  }
+
+  // Handles still held at unload are freed by the plugin's shutdown (ASan: no leak).
+  EXPECT_NE(prepare_on(*host, c.args), nullptr);
+  host.reset();
+}
+
+TEST(BlendPrepare, BadClusterIsRefusedWithAReasonAndNoHandle) {
+  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  auto host = host_with({"inverse_blending"});
+  AbiCluster c;
+  dx_blend_prepare_args args = prepare_args(c.args);
+  args.forearm = 0;
+  dx_blend_prepare_results results{};
+  results.struct_size = sizeof(results);
+  results.cluster = reinterpret_cast<dx_blend_cluster>(&results);
+  const Status s = host->invoke("blend.prepare", &args, &results);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("forearm"), std::string::npos) << s.message();
+  EXPECT_EQ(results.cluster, nullptr);
+  args = prepare_args(c.args);
+  args.struct_size = 8;
+  EXPECT_FALSE(host->invoke("blend.prepare", &args, &results).ok());
+}
+
+// A version-2 caller's struct ends before `cluster`: whatever lies beyond is not read.
+TEST(BlendPrepare, Version2CallersNeverReadTheHandle) {
+  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  auto host = host_with({"inverse_blending"});
+  AbiCluster c;
+  const glm::vec3 target = target_of(c);
+  dx_blend_inverse_args args = c.args;
+  args.target = {target.x, target.y, target.z};
+  args.struct_size = DX_BLEND_INVERSE_ARGS_V2_SIZE;
+  int junk = 0;
+  args.cluster = reinterpret_cast<dx_blend_cluster>(&junk);
+  AbiResults out(c.data.motions[0].frame_count(), c.data.skeleton.size());
+  const Status s = host->invoke("blend.inverse", &args, &out.results);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(out.results.status, DX_BLEND_OK);
+}
+
+// The error text names the operation once (the host's prefix; the plugin adds none).
+TEST(BlendInverseOperation, ErrorsNameTheOperationOnce) {
+  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  auto host = host_with({"inverse_blending"});
+  AbiCluster c;
+  c.args.forearm = 0;
+  AbiResults out(c.data.motions[0].frame_count(), c.data.skeleton.size());
+  const Status s = host->invoke("blend.inverse", &c.args, &out.results);
+  ASSERT_FALSE(s.ok());
+  const std::string prefix = "operation 'blend.inverse': ";
+  EXPECT_EQ(s.message().rfind(prefix, 0), 0u) << s.message();
+  EXPECT_EQ(s.message().find("blend.inverse", prefix.size()), std::string::npos) << s.message();
+}
+
+// The host-side client: prepares once when the plugin can, releases when destroyed.
+std::unique_ptr<ops::ClusterSource> source_of(const test::SyntheticCluster& data) {
+  auto s = std::make_unique<ops::ClusterSource>();
+  s->cluster.skeleton = data.skeleton;
+  s->cluster.stroke_frame = data.stroke_frame;
+  s->cluster.frame_count = data.motions[0].frame_count();
+  s->motions = data.motions;
+  const ArmJoints& a = data.arm;
+  s->joints = {a.clavicle, a.upper_arm, a.forearm, a.hand, a.pointer_base, a.pointer_tip, a.head, a.hand_axis};
+  return s;
+}
+
+TEST(BlendClient, PreparesOnceAndSolvesLikeTheCopyPath) {
+  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  auto host = host_with({"inverse_blending", "ik"});
+  const auto data = test::make_cluster(8);
+  const auto source = source_of(data);
+  AbiCluster c;  // the same synthetic cluster, as raw views (copy path)
+  const glm::vec3 target = target_of(c);
+  for (ops::IkChoice ik : {ops::IkChoice::Builtin, ops::IkChoice::Limits}) {
+    const ops::BlendClient client(*host, "test", *source);
+    ASSERT_TRUE(client.prepared()) << client.unprepared_reason();
+    EXPECT_EQ(client.unprepared_reason(), "");
+    auto r = client.solve({.target = target, .ik = ik, .frame_rays = true});
+    ASSERT_TRUE(r.ok()) << r.error().message;
+
+    dx_blend_inverse_args args = c.args;
+    args.target = {target.x, target.y, target.z};
+    args.cone_half_angle_deg = 45.0f;
+    args.max_iterations = 8;
+    args.ik_solver = uint32_t(ik);
+    AbiResults copy(data.motions[0].frame_count(), data.skeleton.size());
+    ASSERT_TRUE(host->invoke("blend.inverse", &args, &copy.results).ok());
+    EXPECT_EQ(r->final_error_mm, copy.results.final_error_mm);
+    EXPECT_EQ(r->iterations, int(copy.results.iterations));
+    ASSERT_EQ(r->motion.rotations.size(), copy.rotations.size());
+    for (size_t k = 0; k < copy.rotations.size(); ++k) {
+      const glm::quat& q = r->motion.rotations[k];
+      ASSERT_TRUE(q.x == copy.rotations[k].x && q.y == copy.rotations[k].y && q.z == copy.rotations[k].z &&
+                  q.w == copy.rotations[k].w)
+          << "rotation " << k;
+    }
+  }
+}
+
+TEST(BlendClient, WithoutThePluginSaysWhichOperationIsMissing) {
+  PluginHostOptions options;
+  options.use_environment = false;
+  options.use_default_dir = false;
+  PluginHost empty(options);
+  const auto data = test::make_cluster(4);
+  const auto source = source_of(data);
+  const ops::BlendClient client(empty, "point", *source);
+  EXPECT_FALSE(client.prepared());
+  auto r = client.solve({});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("point needs the operation 'blend.inverse'"), std::string::npos) << r.error().message;
 }
 
 }  // namespace

@@ -352,13 +352,18 @@ typedef struct dx_mirror_result {
   uint32_t pair_count;            /* left/right joint pairs found */
 } dx_mirror_result;
 
-/* "blend.inverse" (plugins/inverse_blending, version 2): inverse blending of a pointing
+/* "blend.inverse" (plugins/inverse_blending, version 3): inverse blending of a pointing
  * gesture cluster towards a target (docs/inverse_blending.md). The examples are time-aligned
  * (equal frame counts, one stroke frame); the result is the synthesized motion, corrected by
  * IK at the stroke and faded, plus the weights and errors. Skeleton units throughout.
- * Version 2 appended fields to both structs (marked "since 2"); a version-1 caller's smaller
- * struct_size (DX_BLEND_INVERSE_ARGS_V1_SIZE, DX_BLEND_INVERSE_RESULTS_V1_SIZE) is accepted and
- * the appended fields are then neither read nor written. */
+ * Versions 2 and 3 appended fields to the structs (marked "since 2", "since 3"); an older
+ * caller's smaller struct_size (DX_BLEND_INVERSE_ARGS_V1_SIZE / _V2_SIZE,
+ * DX_BLEND_INVERSE_RESULTS_V1_SIZE) is accepted and the appended fields are then neither read
+ * nor written.
+ * Since 3, args.cluster may hold a prepared cluster ("blend.prepare"): the plugin then uses its
+ * own copy, prepared once, and ignores skeleton, example_count, examples, stroke_frame, the
+ * joint indices, tip_offset and hand_axis of the args. NULL: the cluster is read from the
+ * views (copied and prepared on every call). */
 #define DX_BLEND_OK 0u
 #define DX_BLEND_UNREACHABLE 1u
 #define DX_BLEND_INSUFFICIENT_EXAMPLES 2u
@@ -369,6 +374,14 @@ typedef struct dx_mirror_result {
 #define DX_BLEND_IK_NOLIMITS 2u   /* "ik.arm" without limits, keeping the reference swivel */
 
 typedef struct dx_ray { dx_vec3 origin; dx_vec3 direction; } dx_ray; /* direction unit */
+
+/* A prepared gesture cluster: an opaque handle, allocated by "blend.prepare" and freed by
+ * "blend.release" of the same plugin (whoever allocates frees). The plugin keeps its own copy
+ * of the cluster, so the caller's views need not outlive the call to blend.prepare. A handle
+ * is valid until it is released or the plugin is unloaded (its shutdown frees what is left):
+ * release every handle before the host unloads the plugin, and never use one afterwards.
+ * Handles may be used from several threads at once; release one only when no call uses it. */
+typedef struct dx_blend_cluster_t* dx_blend_cluster;
 
 /* One step of the weight iteration. */
 typedef struct dx_blend_iteration {
@@ -397,8 +410,11 @@ typedef struct dx_blend_inverse_args {
   uint32_t ik_solver;             /* DX_BLEND_IK_*; 0 (builtin) for version-1 callers */
   dx_vec3 hand_axis;              /* no finger: pointing axis in the hand's frame; zero: the
                                    * forearm->hand bone axis (what version-1 callers get) */
+  /* since 3 */
+  dx_blend_cluster cluster;       /* from blend.prepare, or NULL: read the views above */
 } dx_blend_inverse_args;
 #define DX_BLEND_INVERSE_ARGS_V1_SIZE offsetof(dx_blend_inverse_args, ik_solver)
+#define DX_BLEND_INVERSE_ARGS_V2_SIZE offsetof(dx_blend_inverse_args, cluster)
 
 typedef struct dx_blend_inverse_results {
   uint32_t struct_size;
@@ -425,6 +441,41 @@ typedef struct dx_blend_inverse_results {
                                    * the finger ray at every frame of the synthesized motion */
 } dx_blend_inverse_results;
 #define DX_BLEND_INVERSE_RESULTS_V1_SIZE offsetof(dx_blend_inverse_results, solve_cpu_ms)
+
+/* "blend.prepare" (plugins/inverse_blending, version 1, since blend.inverse version 3): checks
+ * and prepares a cluster once (FK at the stroke, the example rays) for any number of
+ * blend.inverse calls with args.cluster set. The cluster fields mean what they mean in
+ * dx_blend_inverse_args. */
+typedef struct dx_blend_prepare_args {
+  uint32_t struct_size;
+  dx_skeleton_view skeleton;
+  uint32_t example_count;
+  const dx_motion_view* examples; /* time-aligned */
+  uint32_t stroke_frame;
+  int32_t clavicle, upper_arm, forearm, hand, pointer_base, pointer_tip, head; /* as blend.inverse */
+  float tip_offset;               /* < 0: automatic */
+  dx_vec3 hand_axis;              /* as blend.inverse */
+} dx_blend_prepare_args;
+
+typedef struct dx_blend_prepare_results {
+  uint32_t struct_size;
+  dx_blend_cluster cluster;       /* written: release it with blend.release */
+  uint32_t frame_count;           /* written: frames of every example (and of the result) */
+  uint32_t joint_count;           /* written */
+  uint32_t example_count;         /* written */
+} dx_blend_prepare_results;
+
+/* "blend.release" (plugins/inverse_blending, version 1): frees a handle of blend.prepare.
+ * NULL is a no-op (DX_OK); a handle this plugin did not hand out, or one already released, is
+ * DX_INVALID_ARGUMENT with a reason and touches nothing. */
+typedef struct dx_blend_release_args {
+  uint32_t struct_size;
+  dx_blend_cluster cluster;
+} dx_blend_release_args;
+
+typedef struct dx_blend_release_results {
+  uint32_t struct_size;
+} dx_blend_release_results;
 
 /* "blend.loo" (plugins/inverse_blending, version 1): leave-one-out evaluation of inverse
  * blending against four baselines (docs/inverse_blending.md, `deixis eval loo`). For each

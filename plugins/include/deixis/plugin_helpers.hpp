@@ -20,8 +20,10 @@
 //
 // dx::plugin::invoke<Op> (the dx_operation_fn registered by add<Op>) checks the args and results
 // pointers and struct sizes (at least Op::min_args_size / Op::min_results_size when the
-// operation defines them, else sizeof), catches every exception, and prefixes the reason
-// written into `error` with the operation's name: "fixture.scale: factor must be >= 0".
+// operation defines them, else sizeof) and catches every exception. The reason written into
+// `error` does not repeat the operation's name ("factor must be >= 0"): whoever calls names
+// what it called, once (PluginHost::invoke: "operation 'fixture.scale': factor must be >= 0";
+// a plugin calling another's operation prefixes its name the same way).
 #ifndef DEIXIS_PLUGIN_HELPERS_HPP
 #define DEIXIS_PLUGIN_HELPERS_HPP
 
@@ -103,28 +105,27 @@ constexpr size_t min_results_size() {
 // The dx_operation_fn of operation Op (see the top of this file).
 template <typename Op>
 dx_result invoke(void* user_data, const void* args_ptr, void* results_ptr, char* error, size_t capacity) {
-  const std::string prefix = std::string(Op::name) + ": ";
   const auto* args = static_cast<const typename Op::Args*>(args_ptr);
   auto* results = static_cast<typename Op::Results*>(results_ptr);
   if (args == nullptr || args->struct_size < min_args_size<Op>()) {
-    write_error(error, capacity, prefix + "args missing or struct_size too small");
+    write_error(error, capacity, "args missing or struct_size too small");
     return DX_INVALID_ARGUMENT;
   }
   if (results == nullptr || results->struct_size < min_results_size<Op>()) {
-    write_error(error, capacity, prefix + "results missing or struct_size too small");
+    write_error(error, capacity, "results missing or struct_size too small");
     return DX_INVALID_ARGUMENT;
   }
   try {
     std::string message;
     const dx_result code = Op::run(user_data, *args, *results, message);
-    if (code != DX_OK) write_error(error, capacity, prefix + (message.empty() ? "failed" : message));
+    if (code != DX_OK) write_error(error, capacity, message.empty() ? std::string_view("failed") : message);
     return code;
   } catch (const std::bad_alloc&) {
-    write_error(error, capacity, prefix + "out of memory");
+    write_error(error, capacity, "out of memory");
   } catch (const std::exception& e) {  // never across the ABI
-    write_error(error, capacity, prefix + e.what());
+    write_error(error, capacity, e.what());
   } catch (...) {
-    write_error(error, capacity, prefix + "internal error");
+    write_error(error, capacity, "internal error");
   }
   return DX_ERROR;
 }

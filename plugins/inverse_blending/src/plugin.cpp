@@ -1,4 +1,5 @@
-// The inverse_blending plugin module: registers "blend.inverse" (version 2) and "blend.loo"
+// The inverse_blending plugin module: registers "blend.inverse" (version 3), "blend.prepare",
+// "blend.release" and "blend.loo"
 // (plugins/include/deixis/plugin.h). The arm IK is the plugin's own solver, or the operation
 // "ik.arm" of whichever plugin provides it, found with dx_find_operation at call time.
 #include <deixis/plugin.h>
@@ -7,8 +8,10 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "deixis/inverse_blending/evaluation.hpp"
 #include "deixis/inverse_blending/inverse_blending.hpp"
@@ -19,8 +22,21 @@ using dx::blend::ArmIkOutcome;
 using dx::blend::ArmIkRequest;
 using dx::blend::ArmIkSolver;
 
+struct PreparedHandle;
+
 struct PluginState {
   dx::plugin::Host host;
+  // The clusters of blend.prepare not yet released (freed with the state at shutdown). A
+  // handle is looked up here before use, so a stale or foreign one is refused, not followed;
+  // blend.inverse holds a reference for its call, so a concurrent release cannot free it.
+  std::mutex clusters_mutex;
+  std::unordered_map<dx_blend_cluster, std::shared_ptr<const PreparedHandle>> clusters;
+
+  std::shared_ptr<const PreparedHandle> find_cluster(dx_blend_cluster handle) {
+    std::lock_guard lock(clusters_mutex);
+    auto it = clusters.find(handle);
+    return it == clusters.end() ? nullptr : it->second;
+  }
 };
 
 glm::vec3 to_glm(const dx_vec3& v) { return {v.x, v.y, v.z}; }
@@ -39,6 +55,36 @@ struct Cluster {
     std::vector<const dx::Motion*> p;
     for (const dx::Motion& m : motions) p.push_back(&m);
     return p;
+  }
+};
+
+// A cluster read from the views and prepared, with its own skeleton view (for ik.arm). It
+// points into itself: built in place, never moved.
+struct PreparedHandle {
+  Cluster cluster;
+  dx::blend::PreparedCluster prepared;
+  std::vector<int32_t> parents;
+  std::vector<dx_vec3> rest_translations, rest_scales;
+  std::vector<dx_quat> rest_rotations;
+  std::vector<const char*> joint_names;
+  dx_skeleton_view view{};
+
+  PreparedHandle() = default;
+  PreparedHandle(const PreparedHandle&) = delete;
+  PreparedHandle& operator=(const PreparedHandle&) = delete;
+
+  // The skeleton view over this handle's own copy of the skeleton.
+  void make_view() {
+    const dx::Skeleton& s = cluster.skeleton;
+    for (size_t j = 0; j < s.size(); ++j) {
+      parents.push_back(s.parents[j]);
+      rest_translations.push_back(to_dx(s.rest_local[j].translation));
+      rest_rotations.push_back(to_dx(s.rest_local[j].rotation));
+      rest_scales.push_back(to_dx(s.rest_local[j].scale));
+      joint_names.push_back(s.joint_names[j].c_str());
+    }
+    view = {uint32_t(s.size()), parents.data(), rest_translations.data(), rest_rotations.data(), rest_scales.data(),
+            joint_names.data()};
   }
 };
 
@@ -71,6 +117,18 @@ dx_result read_cluster(const dx_skeleton_view& sv, uint32_t example_count, const
   return DX_OK;
 }
 
+// Reads and prepares the cluster of blend.inverse / blend.prepare args into `out` (in place).
+dx_result prepare_from_views(const dx_skeleton_view& sv, uint32_t example_count, const dx_motion_view* examples,
+                             uint32_t stroke_frame, const dx::blend::ArmJoints& arm, float tip_offset,
+                             PreparedHandle& out, std::string& error) {
+  if (dx_result r = read_cluster(sv, example_count, examples, out.cluster, error); r != DX_OK) return r;
+  out.cluster.arm = arm;
+  auto prepared = dx::blend::prepare_cluster(out.cluster.skeleton, arm, out.cluster.pointers(), stroke_frame, tip_offset);
+  if (!prepared) return error = prepared.error().message, DX_INVALID_ARGUMENT;
+  out.prepared = std::move(*prepared);
+  return DX_OK;
+}
+
 // "ik.arm" as an ArmIkSolver: the reference posture's swivel, humanoid limits or none. The
 // skeleton view must outlive the solver (it lives for the operation's call).
 ArmIkSolver abi_ik_solver(const dx_operation_desc& op, const dx_skeleton_view& skeleton, bool limits) {
@@ -96,7 +154,8 @@ ArmIkSolver abi_ik_solver(const dx_operation_desc& op, const dx_skeleton_view& s
     dx_ik_arm_result result{};
     result.struct_size = sizeof(result);
     char error[256] = "";
-    if (op.invoke(op.user_data, &args, &result, error, sizeof(error)) != DX_OK) throw std::runtime_error(error);
+    if (op.invoke(op.user_data, &args, &result, error, sizeof(error)) != DX_OK)
+      throw std::runtime_error(std::string("ik.arm: ") + error);  // the caller names what it called
     request.local_rotations[request.arm.upper_arm] = to_glm(result.shoulder_rotation);
     request.local_rotations[request.arm.forearm] = to_glm(result.elbow_rotation);
     request.local_rotations[request.arm.hand] = to_glm(result.wrist_rotation);
@@ -156,41 +215,57 @@ void write_v2(const dx::blend::PreparedCluster& cluster, const dx::blend::SolveR
 
 struct BlendInverse {
   static constexpr const char* name = "blend.inverse";
-  static constexpr uint32_t version = 2;
+  static constexpr uint32_t version = 3;
   static constexpr size_t min_args_size = DX_BLEND_INVERSE_ARGS_V1_SIZE;
   static constexpr size_t min_results_size = DX_BLEND_INVERSE_RESULTS_V1_SIZE;
   using Args = dx_blend_inverse_args;
   using Results = dx_blend_inverse_results;
 
   static dx_result run(void* user_data, const Args& args, Results& results, std::string& error) {
-    const auto& state = *static_cast<const PluginState*>(user_data);
-    const bool v2_args = args.struct_size >= sizeof(Args);
+    auto& state = *static_cast<PluginState*>(user_data);
+    const bool v2_args = args.struct_size >= DX_BLEND_INVERSE_ARGS_V2_SIZE;
+    const bool v3_args = args.struct_size >= sizeof(Args);
     const bool v2_results = results.struct_size >= sizeof(Results);
-    Cluster c;
-    if (dx_result r = read_cluster(args.skeleton, args.example_count, args.examples, c, error); r != DX_OK) return r;
-    c.arm = {args.clavicle, args.upper_arm, args.forearm, args.hand, args.pointer_base, args.pointer_tip, args.head};
-    if (v2_args) c.arm.hand_axis = to_glm(args.hand_axis);
-    auto prepared = dx::blend::prepare_cluster(c.skeleton, c.arm, c.pointers(), args.stroke_frame, args.tip_offset);
-    if (!prepared) return error = prepared.error().message, DX_INVALID_ARGUMENT;
-    dx::blend::SolveOptions options = solve_options(args.units_per_metre, args.tip_offset);
+    // The prepared cluster: the caller's handle (since 3), or the views copied and prepared now.
+    std::shared_ptr<const PreparedHandle> handle;
+    std::unique_ptr<PreparedHandle> local;
+    dx_skeleton_view skeleton = args.skeleton;
+    if (v3_args && args.cluster != nullptr) {
+      handle = state.find_cluster(args.cluster);
+      if (!handle)
+        return error = "args.cluster is not a cluster of blend.prepare of this plugin (released already?)",
+               DX_INVALID_ARGUMENT;
+      skeleton = handle->view;
+    } else {
+      dx::blend::ArmJoints arm{args.clavicle, args.upper_arm, args.forearm, args.hand, args.pointer_base, args.pointer_tip, args.head};
+      if (v2_args) arm.hand_axis = to_glm(args.hand_axis);
+      local = std::make_unique<PreparedHandle>();
+      if (dx_result r = prepare_from_views(args.skeleton, args.example_count, args.examples, args.stroke_frame, arm,
+                                           args.tip_offset, *local, error);
+          r != DX_OK)
+        return r;
+    }
+    const dx::blend::PreparedCluster& prepared = handle ? handle->prepared : local->prepared;
+    dx::blend::SolveOptions options = solve_options(args.units_per_metre, prepared.tip_offset);
     if (args.cone_half_angle_deg > 0.0f) options.cone_half_angle_deg = args.cone_half_angle_deg;
     if (args.max_iterations > 0) options.max_iterations = static_cast<int>(args.max_iterations);
     options.origin = args.origin == 1 ? dx::blend::ConeOrigin::Eyes : dx::blend::ConeOrigin::Shoulder;
     const uint32_t ik_solver = v2_args ? args.ik_solver : DX_BLEND_IK_BUILTIN;
-    if (dx_result r = choose_ik(state, ik_solver, args.skeleton, options.ik, error); r != DX_OK) return r;
+    if (dx_result r = choose_ik(state, ik_solver, skeleton, options.ik, error); r != DX_OK) return r;
     dx_motion_buffer& out = results.motion;
-    const size_t frames = prepared->frame_count;
-    if (out.frame_capacity < frames || out.joint_count != args.skeleton.joint_count || !out.rotations ||
+    const size_t frames = prepared.frame_count;
+    if (out.frame_capacity < frames || out.joint_count != skeleton.joint_count || !out.rotations ||
         !out.root_translations)
-      return error = "motion buffer holds " + std::to_string(out.frame_capacity) + " frames, " +
-                     std::to_string(frames) + " needed",
+      return error = "motion buffer holds " + std::to_string(out.frame_capacity) + " frames of " +
+                     std::to_string(out.joint_count) + " joints, " + std::to_string(frames) + " of " +
+                     std::to_string(skeleton.joint_count) + " needed",
              DX_BUFFER_TOO_SMALL;
-    auto solved = dx::blend::solve(*prepared, to_glm(args.target), options);
+    auto solved = dx::blend::solve(prepared, to_glm(args.target), options);
     if (!solved) return error = solved.error().message, DX_INVALID_ARGUMENT;
     const dx::blend::SolveResult& r = *solved;
     write_motion(r, out);
     if (results.weights)
-      for (uint32_t i = 0; i < args.example_count; ++i) results.weights[i] = r.weights[i];
+      for (size_t i = 0; i < r.weights.size(); ++i) results.weights[i] = r.weights[i];
     results.status = static_cast<uint32_t>(r.status);
     std::snprintf(results.reason, sizeof(results.reason), "%s", r.reason.c_str());
     results.iterations = static_cast<uint32_t>(r.iterations);
@@ -202,7 +277,59 @@ struct BlendInverse {
     results.final_error_deg = r.final_error_deg;
     results.max_correction_deg = r.max_correction_deg;
     results.solve_ms = static_cast<float>(r.solve_ms);
-    if (v2_results) write_v2(*prepared, r, results);
+    if (v2_results) write_v2(prepared, r, results);
+    return DX_OK;
+  }
+};
+
+struct BlendPrepare {
+  static constexpr const char* name = "blend.prepare";
+  static constexpr uint32_t version = 1;
+  using Args = dx_blend_prepare_args;
+  using Results = dx_blend_prepare_results;
+
+  static dx_result run(void* user_data, const Args& args, Results& results, std::string& error) {
+    auto& state = *static_cast<PluginState*>(user_data);
+    results.cluster = nullptr;
+    auto handle = std::make_shared<PreparedHandle>();
+    dx::blend::ArmJoints arm{args.clavicle, args.upper_arm, args.forearm, args.hand, args.pointer_base, args.pointer_tip, args.head};
+    arm.hand_axis = to_glm(args.hand_axis);
+    if (dx_result r = prepare_from_views(args.skeleton, args.example_count, args.examples, args.stroke_frame, arm,
+                                         args.tip_offset, *handle, error);
+        r != DX_OK)
+      return r;
+    handle->make_view();
+    // The handle is the object's address: unique while it lives, never dereferenced unchecked.
+    auto key = reinterpret_cast<dx_blend_cluster>(handle.get());
+    results.frame_count = static_cast<uint32_t>(handle->prepared.frame_count);
+    results.joint_count = static_cast<uint32_t>(handle->cluster.skeleton.size());
+    results.example_count = static_cast<uint32_t>(handle->cluster.motions.size());
+    {
+      std::lock_guard lock(state.clusters_mutex);
+      state.clusters.emplace(key, std::move(handle));
+    }
+    results.cluster = key;
+    return DX_OK;
+  }
+};
+
+struct BlendRelease {
+  static constexpr const char* name = "blend.release";
+  static constexpr uint32_t version = 1;
+  using Args = dx_blend_release_args;
+  using Results = dx_blend_release_results;
+
+  static dx_result run(void* user_data, const Args& args, Results&, std::string& error) {
+    auto& state = *static_cast<PluginState*>(user_data);
+    if (args.cluster == nullptr) return DX_OK;
+    std::shared_ptr<const PreparedHandle> released;  // freed after the lock, when no call holds it
+    std::lock_guard lock(state.clusters_mutex);
+    auto it = state.clusters.find(args.cluster);
+    if (it == state.clusters.end())
+      return error = "args.cluster is not a cluster of blend.prepare of this plugin (released already?)",
+             DX_INVALID_ARGUMENT;
+    released = std::move(it->second);
+    state.clusters.erase(it);
     return DX_OK;
   }
 };
@@ -273,6 +400,8 @@ dx_result plugin_init(const dx_host_info* info, void** out_state, char* error, s
   }
   if (dx_result r = state->host.connect(info, error, capacity); r != DX_OK) return r;
   if (dx_result r = state->host.add<BlendInverse>(state.get(), error, capacity); r != DX_OK) return r;
+  if (dx_result r = state->host.add<BlendPrepare>(state.get(), error, capacity); r != DX_OK) return r;
+  if (dx_result r = state->host.add<BlendRelease>(state.get(), error, capacity); r != DX_OK) return r;
   if (dx_result r = state->host.add<BlendLoo>(state.get(), error, capacity); r != DX_OK) return r;
   *out_state = state.release();
   return DX_OK;
