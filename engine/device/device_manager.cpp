@@ -100,6 +100,7 @@ void DeviceManager::transition(Slot& slot, SlotStatus status, std::string reason
   const SlotStatus before = slot.status;
   slot.status = status;
   slot.reason = std::move(reason);
+  ++generation_;
   if (before == status) {
     log_(DX_LOG_DEBUG, fmt::format("device '{}' (id {}): still {}: {}", slot.spec.plugin, slot.id, to_string(status),
                                    slot.reason));
@@ -157,7 +158,10 @@ bool DeviceManager::try_open(Slot& slot, uint64_t now_ns) {
     return false;
   }
   slot.device = std::move(*device);
-  if (slot.device.channels().size() != slot.channels.size() || slot.channels.empty()) ++slot.channel_generation;
+  if (slot.device.channels().size() != slot.channels.size() || slot.channels.empty()) {
+    ++slot.channel_generation;
+    ++generation_;
+  }
   slot.channels = slot.device.channels();
   slot.opened_ns = now_ns;
   slot.has_valid = false;
@@ -229,6 +233,7 @@ void DeviceManager::drain(Slot& slot, uint64_t now_ns, std::vector<DeviceSample>
     if (report.channels_changed) {
       slot.channels = slot.device.channels();
       ++slot.channel_generation;
+      ++generation_;
       log_(DX_LOG_INFO, fmt::format("device '{}' (id {}): channels changed, now {}", slot.spec.plugin, slot.id,
                                     slot.channels.size()));
       if (channels_changed_) channels_changed_(slot.id, slot.channels);

@@ -101,6 +101,9 @@ class DeviceManager {
   Status reload_plugin(std::string_view plugin);
   void on_channels_changed(ChannelsChangedFn callback) { channels_changed_ = std::move(callback); }
   const WatchdogOptions& options() const { return options_; }
+  // Grows whenever a slot opens, closes, changes status or changes its channels (not with
+  // every sample): consumers re-read snapshot() only when it moved.
+  uint64_t generation() const { return generation_; }
 
  private:
   struct Slot;
@@ -122,6 +125,7 @@ class DeviceManager {
   ChannelsChangedFn channels_changed_;
   std::vector<std::unique_ptr<Slot>> slots_;
   int next_id_ = 1;
+  uint64_t generation_ = 0;
 };
 
 }  // namespace dx

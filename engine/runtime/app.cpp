@@ -1,5 +1,7 @@
 #include "deixis/runtime/app.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,6 +29,13 @@ struct App::Impl {
   }
 
   Status build_world();
+  // The host time devices are opened at: the world clock in virtual time, else monotonic.
+  uint64_t now_ns() const {
+    if (options.virtual_time) return world.clock().time_ns();
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    return uint64_t(now.tv_sec) * 1000000000ull + uint64_t(now.tv_nsec);
+  }
   void add_draw_system();
   void apply_device_actions(int frame);
   double frame_seconds(std::chrono::steady_clock::time_point now);
@@ -79,7 +88,7 @@ Result<std::unique_ptr<App>> App::create(const AppOptions& options, PluginHost& 
   if (!impl->frontend->windowed() && why != "offscreen")
     std::fprintf(stderr, "deixis: %s; running offscreen\n", why.c_str());
   if (Status s = impl->build_world(); !s) return s.error();
-  for (const DeviceSpec& spec : options.devices) impl->opened.push_back(impl->devices.open(spec, 0));
+  for (const DeviceSpec& spec : options.devices) impl->opened.push_back(impl->devices.open(spec, impl->now_ns()));
   return std::unique_ptr<App>(new App(std::move(impl)));
 }
 
@@ -131,7 +140,7 @@ Status App::Impl::build_world() {
 void App::Impl::draw_ui() {
   render::Scene& scene = *world.resource<render::Scene>();
   ui.extra_panels = panels;
-  ui.extra_panels.push_back([this] { devices_panel.draw(host, devices, opened, world.resource<Devices>()->now_ns); });
+  ui.extra_panels.push_back([this] { devices_panel.draw(host, devices, opened, now_ns()); });
   render::draw_panels(scene, ui);
 }
 
@@ -149,7 +158,7 @@ void App::Impl::apply_device_actions(int frame) {
   for (const DeviceAction& action : options.device_actions) {
     if (action.frame != frame) continue;
     if (action.kind == DeviceAction::Open) {
-      opened.push_back(devices.open(action.spec, world.resource<Devices>()->now_ns));
+      opened.push_back(devices.open(action.spec, now_ns()));
       continue;
     }
     if (action.device_index < 0 || size_t(action.device_index) >= opened.size()) {
@@ -159,7 +168,7 @@ void App::Impl::apply_device_actions(int frame) {
     }
     int& id = opened[size_t(action.device_index)];
     if (action.kind == DeviceAction::Close) (void)devices.close(id);
-    else id = devices.replace(id, action.spec, world.resource<Devices>()->now_ns);
+    else id = devices.replace(id, action.spec, now_ns());
   }
 }
 
@@ -181,7 +190,7 @@ void App::add_panel(std::function<void()> panel) { impl_->panels.push_back(std::
 const AppResult& App::result() const { return impl_->result; }
 
 int App::open_device(const DeviceSpec& spec) {
-  const int id = impl_->devices.open(spec, impl_->world.resource<Devices>()->now_ns);
+  const int id = impl_->devices.open(spec, impl_->now_ns());
   impl_->opened.push_back(id);
   return id;
 }
@@ -241,7 +250,7 @@ Status App::run() {
 nlohmann::ordered_json App::report(bool timings) const {
   const Impl& d = *impl_;
   nlohmann::ordered_json devices = nlohmann::ordered_json::array();
-  for (const DeviceSnapshot& s : d.devices.snapshot(d.world.resource<Devices>()->now_ns))
+  for (const DeviceSnapshot& s : d.devices.snapshot(d.now_ns()))
     devices.push_back({{"name", s.name}, {"spec", s.spec}, {"status", to_string(s.status)},
                        {"reason", s.reason}, {"samples", s.samples}, {"dropped", s.dropped}, {"errors", s.errors},
                        {"reopens", s.reopens}, {"channels", s.channels.size()}});

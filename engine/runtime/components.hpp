@@ -101,7 +101,7 @@ struct DeviceInput {
   int device_id = -1;                 // DeviceManager slot
   std::string name;                   // e.g. "sim_device#1"
   std::vector<ChannelReading> channels;
-  std::deque<ButtonEvent> buttons;    // events of the last frame (consumers read, Present clears)
+  std::deque<ButtonEvent> buttons;    // newest last; consumers pop what they handle (at most 256 kept)
   uint64_t samples_consumed = 0;
   uint64_t last_sample_ns = 0;        // host timestamp of the newest sample consumed
 };

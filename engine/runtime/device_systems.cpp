@@ -12,6 +12,8 @@
 namespace dx::runtime {
 namespace {
 
+constexpr size_t kMaxButtonEvents = 256;
+
 constexpr SiteRole kSiteRoles[] = {
     {"spine", "spine"},
     {"chest", "chest"},
@@ -50,6 +52,7 @@ void apply_sample(DeviceInput& input, const dx_sample& s) {
       break;
     case DX_CHANNEL_BUTTON:
       input.buttons.push_back({s.channel, s.data.button.code, s.data.button.pressed != 0, s.timestamp_ns});
+      if (input.buttons.size() > kMaxButtonEvents) input.buttons.pop_front();  // nobody consumed them
       break;
     default:  // accelerometer, gyroscope, magnetometer
       reading.vector = glm::vec3(s.data.vector[0], s.data.vector[1], s.data.vector[2]);
@@ -78,6 +81,33 @@ uint64_t monotonic_now_ns() {
 
 std::span<const SiteRole> vest_site_roles() { return kSiteRoles; }
 
+// Device entities follow the manager's slots: one per slot that is not closed.
+void sync_device_entities(ecs::World& world, Devices& devices) {
+  std::vector<DeviceSnapshot> open = devices.manager->snapshot(devices.now_ns);
+  std::erase_if(open, [](const DeviceSnapshot& s) { return s.status == SlotStatus::Closed; });
+  for (const DeviceSnapshot& snap : open) {
+    auto it = devices.entities.find(snap.id);
+    if (it == devices.entities.end()) {
+      const ecs::Entity e = world.create();
+      const std::string name = snap.name + "#" + std::to_string(snap.id);
+      world.add(e, Name{name});
+      world.add(e, DeviceInput{snap.id, name, {}, {}, 0, 0});
+      it = devices.entities.emplace(snap.id, e).first;
+    }
+    if (DeviceInput* input = world.get<DeviceInput>(it->second)) refresh_channels(*input, snap.channels);
+  }
+  for (auto it = devices.entities.begin(); it != devices.entities.end();) {
+    const bool still_open = std::any_of(open.begin(), open.end(), [&](const auto& s) { return s.id == it->first; });
+    if (still_open) {
+      ++it;
+      continue;
+    }
+    world.destroy(it->second);
+    it = devices.entities.erase(it);
+  }
+  devices.synced_generation = devices.manager->generation();
+}
+
 void device_poll(ecs::World& world, const ecs::Tick& tick) {
   Devices* devices = world.resource<Devices>();
   if (!devices || !devices->manager) return;
@@ -85,6 +115,7 @@ void device_poll(ecs::World& world, const ecs::Tick& tick) {
   else devices->now_ns = monotonic_now_ns();
   devices->batch.clear();
   devices->manager->poll(devices->now_ns, devices->batch);
+  if (devices->manager->generation() != devices->synced_generation) sync_device_entities(world, *devices);
   // poll() returns the samples of all devices merged in host-timestamp order.
   for (const DeviceSample& s : devices->batch) {
     auto it = devices->entities.find(s.device_id);
@@ -96,30 +127,8 @@ void device_poll(ecs::World& world, const ecs::Tick& tick) {
 
 void device_lifecycle(ecs::World& world, const ecs::Tick&) {
   Devices* devices = world.resource<Devices>();
-  if (!devices || !devices->manager) return;
-  std::vector<DeviceSnapshot> open = devices->manager->snapshot(devices->now_ns);
-  std::erase_if(open, [](const DeviceSnapshot& s) { return s.status == SlotStatus::Closed; });
-  // Entities for new slots; channel lists refreshed when a device's channels changed.
-  for (const DeviceSnapshot& snap : open) {
-    auto it = devices->entities.find(snap.id);
-    if (it == devices->entities.end()) {
-      const ecs::Entity e = world.create();
-      world.add(e, Name{snap.name});
-      world.add(e, DeviceInput{snap.id, snap.name, {}, {}, 0, 0});
-      it = devices->entities.emplace(snap.id, e).first;
-    }
-    if (DeviceInput* input = world.get<DeviceInput>(it->second)) refresh_channels(*input, snap.channels);
-  }
-  // Entities of closed slots go.
-  for (auto it = devices->entities.begin(); it != devices->entities.end();) {
-    const bool still_open = std::any_of(open.begin(), open.end(), [&](const auto& s) { return s.id == it->first; });
-    if (still_open) {
-      ++it;
-      continue;
-    }
-    world.destroy(it->second);
-    it = devices->entities.erase(it);
-  }
+  if (!devices || devices->bound_generation == devices->synced_generation) return;
+  devices->bound_generation = devices->synced_generation;
   // Each character follows the newest device that has vest sites.
   world.each<Character>([&](ecs::Entity character, Character& c) {
     if (!c.skeleton) return;

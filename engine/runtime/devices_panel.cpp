@@ -28,7 +28,8 @@ bool plugin_combo(const char* label, const std::vector<std::string>& plugins, in
 }  // namespace
 
 void DevicesPanel::draw(PluginHost& host, DeviceManager& devices, std::vector<int>& opened, uint64_t now_ns) {
-  ImGui::SetNextWindowPos(ImVec2(10, 330), ImGuiCond_FirstUseEver);
+  // Bottom left, under the "Scene" panel.
+  ImGui::SetNextWindowPos(ImVec2(10, std::max(10.0f, ImGui::GetIO().DisplaySize.y - 310.0f)), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(420, 300), ImGuiCond_FirstUseEver);
   if (!ImGui::Begin("Devices")) {
     ImGui::End();

@@ -2,9 +2,10 @@
 // The runtime's systems, each a small named function registered in its phase:
 //
 //   input      device_poll       drain every open device (DeviceManager::poll) into the
-//                                device entities' ChannelReadings, in timestamp order
-//              device_lifecycle  follow opens, closes, swaps and channel changes: device
-//                                entities and the characters' DeviceDrive bindings
+//                                device entities' ChannelReadings, in timestamp order; when
+//                                a device opened, closed, was swapped or changed its channels,
+//                                its entity is created, destroyed or refreshed first
+//              device_lifecycle  after such a change: the characters' DeviceDrive bindings
 //              view_input        the frame's clicks and drags: selection, camera orbit/pan/zoom
 //   animate    animation_playback  the character's default animation (when nothing else drives it)
 //              device_drive        orientation channels -> joint rotations
@@ -32,6 +33,8 @@ struct Devices {
   bool virtual_time = false;
   uint64_t now_ns = 0;
   uint64_t samples_total = 0;
+  uint64_t synced_generation = ~0ull;  // DeviceManager::generation() the entities reflect
+  uint64_t bound_generation = ~0ull;   // ... and the characters' DeviceDrive bindings
 };
 
 // Body sites of the demonstration vest, as channel names, and the humanoid role each drives.
