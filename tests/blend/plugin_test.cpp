@@ -454,6 +454,30 @@ TEST(BlendClient, PreparesOnceAndSolvesLikeTheCopyPath) {
   }
 }
 
+// A plugin whose blend.inverse predates version 3 (no blend.prepare): the client passes the
+// views on every call and says why it did not prepare.
+TEST(BlendClient, WithoutBlendPrepareTakesTheCopyPath) {
+  const std::string old = std::string(DEIXIS_BLEND_FIXTURE_DIR) + "/fixture_old_blend_inverse.so";
+  if (!std::filesystem::exists(old)) GTEST_SKIP() << "fixture not built: " << old;
+  PluginHostOptions options;
+  options.use_environment = false;
+  options.use_default_dir = false;
+  PluginHost host(options);
+  const PluginRecord& record = host.load(old);
+  ASSERT_EQ(record.status, PluginStatus::Ok) << record.reason;
+  ASSERT_EQ(host.find_operation("blend.prepare"), nullptr);
+  const auto data = test::make_cluster(4);
+  const auto source = source_of(data);
+  const ops::BlendClient client(host, "point", *source);
+  EXPECT_FALSE(client.prepared());
+  EXPECT_NE(client.unprepared_reason().find("version 2 without blend.prepare"), std::string::npos)
+      << client.unprepared_reason();
+  auto r = client.solve({});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->final_error_mm, 42.0f) << "answered by the old plugin from the views";
+  EXPECT_EQ(r->iterations, int(sizeof(dx_blend_inverse_args))) << "the client still sends its whole struct";
+}
+
 TEST(BlendClient, WithoutThePluginSaysWhichOperationIsMissing) {
   PluginHostOptions options;
   options.use_environment = false;
