@@ -157,6 +157,14 @@ void App::Impl::add_draw_system() {
 void App::Impl::apply_device_actions(int frame) {
   for (const DeviceAction& action : options.device_actions) {
     if (action.frame != frame) continue;
+    const auto start = std::chrono::steady_clock::now();
+    struct Timer {  // records the action's duration however it ends
+      std::chrono::steady_clock::time_point start;
+      double& max_ms;
+      ~Timer() {
+        max_ms = std::max(max_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      }
+    } timer{start, result.device_action_ms_max};
     if (action.kind == DeviceAction::Open) {
       opened.push_back(devices.open(action.spec, now_ns()));
       continue;
@@ -266,6 +274,7 @@ nlohmann::ordered_json App::report(bool timings) const {
                              {"devices", devices},
                              {"systems", systems}};
   out["frame_ms_max"] = timings ? nlohmann::ordered_json(d.result.frame_ms_max) : nlohmann::ordered_json();
+  out["device_action_ms_max"] = timings ? nlohmann::ordered_json(d.result.device_action_ms_max) : nlohmann::ordered_json();
   return out;
 }
 

@@ -64,6 +64,7 @@ struct AppResult {
   std::string frames_dir;
   double frame_ms_max = 0.0;     // longest frame (after the first), wall clock
   double frame_ms_median = 0.0;
+  double device_action_ms_max = 0.0;  // longest scripted open/close/replace (the hitch it adds to its frame)
   render::ValidationCounts validation;
 };
 
@@ -90,7 +91,7 @@ class App {
 
   const AppResult& result() const;
   // {"devices": [{name, status, reason, samples, dropped}], "systems": [{phase, name, ms_median}],
-  //  "frames", "steps", "frame_ms_max"}; with timings=false the measured fields are null, so
+  //  "frames", "steps", "frame_ms_max", "device_action_ms_max"}; with timings=false the measured fields are null, so
   // reports of virtual-time runs compare byte for byte.
   nlohmann::ordered_json report(bool timings) const;
 
