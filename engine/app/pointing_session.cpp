@@ -63,6 +63,18 @@ Result<const ops::ClusterSource*> PointingSession::source_for(dx::Arm arm) {
   return sources_.back().get();
 }
 
+const ops::BlendClient& PointingSession::client_for(const ops::ClusterSource& source) {
+  for (size_t i = 0; i < sources_.size(); ++i)
+    if (sources_[i].get() == &source) {
+      if (clients_.size() <= i) clients_.resize(sources_.size());
+      if (!clients_[i]) clients_[i] = std::make_unique<ops::BlendClient>(*host_, kCommand, source);
+      return *clients_[i];
+    }
+  // A source the session does not own (none today): a client of its own, kept with the others.
+  clients_.push_back(std::make_unique<ops::BlendClient>(*host_, kCommand, source));
+  return *clients_.back();
+}
+
 void PointingSession::select(std::span<const render::ObjectDraw> objects, int object,
                              const PointingCharacter& character, double time_s) {
   state_ = PointingState{};
@@ -97,7 +109,7 @@ void PointingSession::solve(const render::ObjectDraw& target, const PointingChar
   ops::BlendRequest request;
   request.target = model_target_m * src.units_per_metre;
   request.frame_rays = true;
-  auto result = ops::BlendClient(*host_, kCommand, src).solve(request);
+  auto result = client_for(src).solve(request);
   if (!result) return fail("error", result.error().message);
 
   state_.status = ops::blend_status_name(result->status);

@@ -77,12 +77,15 @@ class PointingSession {
 
  private:
   Result<const ops::ClusterSource*> source_for(dx::Arm arm);
+  const ops::BlendClient& client_for(const ops::ClusterSource& source);
   void solve(const render::ObjectDraw& target, const PointingCharacter& character);
 
   PointingOptions options_;
   std::string load_error_;
   const PluginHost* host_;
   std::vector<std::unique_ptr<ops::ClusterSource>> sources_;  // one per arm, loaded on demand
+  // One prepared cluster (blend.prepare) per source, so each selection solves without copying.
+  std::vector<std::unique_ptr<ops::BlendClient>> clients_;
   PointingState state_;
   bool replay_requested_ = false;  // the panel's Replay button: restart at the next pose()
   bool show_cone_ = true;

@@ -8,7 +8,10 @@ add_executable(device_tests device_manager_test.cpp)
 target_link_libraries(device_tests PRIVATE deixis_device deixis_plugin_host deixis_core deixis_test_support
                       GTest::gtest_main GTest::gmock)
 target_compile_definitions(device_tests PRIVATE DEIXIS_PLUGIN_FIXTURE_DIR="${DEIXIS_PLUGIN_FIXTURE_DIR}")
-add_dependencies(device_tests sim_device ${device_fixture_targets})
+add_dependencies(device_tests ${device_fixture_targets})
+if(TARGET sim_device)
+  add_dependencies(device_tests sim_device)  # tests skip, saying why, when it is not built
+endif()
 gtest_discover_tests(device_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 
 add_executable(device_cli_tests devices_cli_test.cpp)

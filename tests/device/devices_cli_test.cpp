@@ -8,7 +8,14 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <nlohmann/json.hpp>
+
+
+#define REQUIRE_SIM_DEVICE()                                                                    \
+  if (!std::filesystem::exists(std::string(DEIXIS_PLUGIN_DIR) + "/sim_device.so"))              \
+  GTEST_SKIP() << "sim_device.so is not in " DEIXIS_PLUGIN_DIR " (built with DEIXIS_BUILD_PLUGINS=OFF?)"
 
 namespace {
 
@@ -41,6 +48,7 @@ nlohmann::json parse(const RunResult& run) {
 }
 
 TEST(DevicesCommand, ListsDevicePluginsWithTheirConfigKeys) {
+  REQUIRE_SIM_DEVICE();
   const RunResult run = run_deixis(kFixtures + "devices --json");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const nlohmann::json document = parse(run);
@@ -68,6 +76,7 @@ TEST(DevicesCommand, ListsDevicePluginsWithTheirConfigKeys) {
 }
 
 TEST(DevicesCommand, ProbeStreamsSimDevice) {
+  REQUIRE_SIM_DEVICE();
   const RunResult run = run_deixis("devices probe \"sim_device rate=200\" --seconds 1.2 --json");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const nlohmann::json probe = parse(run);
@@ -115,6 +124,7 @@ TEST(DevicesCommand, ProbeOfGarbageReadsExitsOneWithTheReason) {
 }
 
 TEST(DevicesCommand, ProbeOfAnUnpluggedDeviceReportsTheLoss) {
+  REQUIRE_SIM_DEVICE();
   const RunResult run = run_deixis("devices probe \"sim_device rate=100 fail_after=20\" --seconds 0.5 --json");
   EXPECT_EQ(run.exit_code, 0) << "it did stream before the unplug: " << run.out;
   const nlohmann::json probe = parse(run);
@@ -124,6 +134,7 @@ TEST(DevicesCommand, ProbeOfAnUnpluggedDeviceReportsTheLoss) {
 }
 
 TEST(DevicesCommand, BadUsageExitsTwo) {
+  REQUIRE_SIM_DEVICE();
   EXPECT_EQ(run_deixis("devices probe").exit_code, 2);
   EXPECT_EQ(run_deixis("devices probe \"sim_device\" --seconds -1").exit_code, 2);
   EXPECT_EQ(run_deixis("devices probe \"rate=1\"").exit_code, 2);
