@@ -1,10 +1,6 @@
 // `deixis devices` and `deixis devices probe` through the built binary: JSON keys, statuses,
 // reasons and exit codes, with sim_device and the broken fixtures.
-#include <sys/wait.h>
-
-#include <array>
 #include <map>
-#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -12,6 +8,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "support/command.hpp"
 
 #define REQUIRE_SIM_DEVICE()                                                                    \
   if (!std::filesystem::exists(std::string(DEIXIS_PLUGIN_DIR) + "/sim_device.so"))              \
@@ -19,38 +16,21 @@
 
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-};
-
-// Runs `deixis <args>` with DEIXIS_PLUGIN_PATH cleared; stdout only unless merge_stderr.
-RunResult run_deixis(const std::string& args, bool merge_stderr = false) {
-  const std::string command = std::string("env -u DEIXIS_PLUGIN_PATH ") + DEIXIS_BIN_DIR "/deixis " + args +
-                              (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  RunResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer{};
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using dx::test::CommandResult;
+using dx::test::run_deixis;
 
 const std::string kFixtures = std::string("--plugin-path ") + DEIXIS_PLUGIN_FIXTURE_DIR + " ";
 
-nlohmann::json parse(const RunResult& run) {
-  nlohmann::json document = nlohmann::json::parse(run.out, nullptr, false);
-  EXPECT_FALSE(document.is_discarded()) << "not JSON: " << run.out;
+nlohmann::json parse(const CommandResult& run) {
+  nlohmann::json document = nlohmann::json::parse(run.output, nullptr, false);
+  EXPECT_FALSE(document.is_discarded()) << "not JSON: " << run.output;
   return document;
 }
 
 TEST(DevicesCommand, ListsDevicePluginsWithTheirConfigKeys) {
   REQUIRE_SIM_DEVICE();
-  const RunResult run = run_deixis(kFixtures + "devices --json");
-  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const CommandResult run = run_deixis(kFixtures + "devices --json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json document = parse(run);
   nlohmann::json sim, v1;
   for (const auto& plugin : document.at("plugins")) {
@@ -59,7 +39,7 @@ TEST(DevicesCommand, ListsDevicePluginsWithTheirConfigKeys) {
     if (plugin["name"] == "sim_device") sim = plugin;
     if (plugin["name"] == "fixture_v1_device") v1 = plugin;
   }
-  ASSERT_FALSE(sim.is_null()) << run.out;
+  ASSERT_FALSE(sim.is_null()) << run.output;
   EXPECT_EQ(sim["abi"], 2);
   std::map<std::string, nlohmann::json> keys;
   for (const auto& key : sim["config_keys"]) keys[key.at("name")] = key;
@@ -77,11 +57,11 @@ TEST(DevicesCommand, ListsDevicePluginsWithTheirConfigKeys) {
 
 TEST(DevicesCommand, ProbeStreamsSimDevice) {
   REQUIRE_SIM_DEVICE();
-  const RunResult run = run_deixis("devices probe \"sim_device rate=200\" --seconds 1.2 --json");
-  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const CommandResult run = run_deixis("devices probe \"sim_device rate=200\" --seconds 1.2 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json probe = parse(run);
   for (const char* key : {"device", "status", "reason", "channels", "samples", "rate_hz", "dropped", "errors"}) {
-    EXPECT_TRUE(probe.contains(key)) << key << " in " << run.out;
+    EXPECT_TRUE(probe.contains(key)) << key << " in " << run.output;
   }
   EXPECT_EQ(probe["device"], "sim_device");
   EXPECT_EQ(probe["status"], "streaming");
@@ -95,8 +75,8 @@ TEST(DevicesCommand, ProbeStreamsSimDevice) {
 }
 
 TEST(DevicesCommand, ProbeOfAMissingPluginExitsOneNamingIt) {
-  const RunResult run = run_deixis("devices probe \"wiimote_nope led=1\" --seconds 0.1 --json");
-  EXPECT_EQ(run.exit_code, 1) << run.out;
+  const CommandResult run = run_deixis("devices probe \"wiimote_nope led=1\" --seconds 0.1 --json");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
   const nlohmann::json probe = parse(run);
   EXPECT_EQ(probe["status"], "failed");
   EXPECT_NE(probe["reason"].get<std::string>().find("device plugin 'wiimote_nope' not found (searched: "),
@@ -105,8 +85,8 @@ TEST(DevicesCommand, ProbeOfAMissingPluginExitsOneNamingIt) {
 }
 
 TEST(DevicesCommand, ProbeOfAThrowingOpenExitsOneAndSaysSo) {
-  const RunResult run = run_deixis(kFixtures + "devices probe fixture_throws_in_open --seconds 0.6 --json");
-  EXPECT_EQ(run.exit_code, 1) << run.out;
+  const CommandResult run = run_deixis(kFixtures + "devices probe fixture_throws_in_open --seconds 0.6 --json");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
   const nlohmann::json probe = parse(run);
   EXPECT_EQ(probe["status"], "reopening");
   EXPECT_NE(probe["reason"].get<std::string>().find("open threw an exception"), std::string::npos) << probe["reason"];
@@ -114,8 +94,8 @@ TEST(DevicesCommand, ProbeOfAThrowingOpenExitsOneAndSaysSo) {
 }
 
 TEST(DevicesCommand, ProbeOfGarbageReadsExitsOneWithTheReason) {
-  const RunResult run = run_deixis(kFixtures + "devices probe fixture_garbage_read --seconds 0.3 --json");
-  EXPECT_EQ(run.exit_code, 1) << run.out;
+  const CommandResult run = run_deixis(kFixtures + "devices probe fixture_garbage_read --seconds 0.3 --json");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
   const nlohmann::json probe = parse(run);
   EXPECT_EQ(probe["status"], "connecting");
   EXPECT_EQ(probe["samples"], 0);
@@ -125,12 +105,12 @@ TEST(DevicesCommand, ProbeOfGarbageReadsExitsOneWithTheReason) {
 
 TEST(DevicesCommand, ProbeOfAnUnpluggedDeviceReportsTheLoss) {
   REQUIRE_SIM_DEVICE();
-  const RunResult run = run_deixis("devices probe \"sim_device rate=100 fail_after=20\" --seconds 0.5 --json");
-  EXPECT_EQ(run.exit_code, 0) << "it did stream before the unplug: " << run.out;
+  const CommandResult run = run_deixis("devices probe \"sim_device rate=100 fail_after=20\" --seconds 0.5 --json");
+  EXPECT_EQ(run.exit_code, 0) << "it did stream before the unplug: " << run.output;
   const nlohmann::json probe = parse(run);
   EXPECT_GE(probe["errors"].get<int>(), 1);
   EXPECT_NE(probe["last_error"].get<std::string>().find("simulated unplug after 20 frames"), std::string::npos)
-      << run.out;
+      << run.output;
 }
 
 TEST(DevicesCommand, BadUsageExitsTwo) {

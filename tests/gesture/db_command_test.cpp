@@ -1,8 +1,6 @@
 // `deixis db import|list|export|remove` through the built binary, with JSON checks.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -12,6 +10,7 @@
 #include "deixis/gesture/bvh_export.hpp"
 #include "deixis/gesture/cluster.hpp"
 #include "gesture/gesture_test_util.hpp"
+#include "support/command.hpp"
 
 namespace dx {
 namespace {
@@ -26,14 +25,10 @@ struct CommandRun {
 CommandRun deixis(const std::string& args, const std::filesystem::path& dir) {
   const std::string err_file = (dir / "stderr.txt").string();
   const std::string command = std::string(DEIXIS_BIN_DIR) + "/deixis " + args + " 2>" + err_file;
+  const test::CommandResult result = test::run_shell(command);
   CommandRun run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return run;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) run.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.exit_code = result.exit_code;
+  run.out = result.output;
   std::ifstream err(err_file);
   std::stringstream ss;
   ss << err.rdbuf();

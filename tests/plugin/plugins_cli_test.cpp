@@ -1,35 +1,16 @@
 // Runs the built `deixis plugins` against the fixture folder and checks its JSON and exit codes.
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <map>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "support/command.hpp"
+
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;  // stdout and, when asked, stderr
-};
-
-// Runs `deixis <args>` with DEIXIS_PLUGIN_PATH cleared, so only the arguments decide.
-RunResult run_deixis(const std::string& args, bool merge_stderr = false) {
-  const std::string command = std::string("env -u DEIXIS_PLUGIN_PATH ") + DEIXIS_BIN_DIR "/deixis " + args +
-                              (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  RunResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer{};
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using dx::test::CommandResult;
+using dx::test::run_deixis;
 
 std::map<std::string, nlohmann::json> by_name(const nlohmann::json& document) {
   std::map<std::string, nlohmann::json> plugins;
@@ -38,10 +19,10 @@ std::map<std::string, nlohmann::json> by_name(const nlohmann::json& document) {
 }
 
 TEST(PluginsCommand, JsonListsGoodAndBrokenPluginsWithReasons) {
-  const RunResult run = run_deixis(std::string("--plugin-path ") + DEIXIS_PLUGIN_FIXTURE_DIR + " plugins --json");
-  ASSERT_EQ(run.exit_code, 0) << run.out;
-  const nlohmann::json document = nlohmann::json::parse(run.out, nullptr, false);
-  ASSERT_FALSE(document.is_discarded()) << "not JSON: " << run.out;
+  const CommandResult run = run_deixis(std::string("--plugin-path ") + DEIXIS_PLUGIN_FIXTURE_DIR + " plugins --json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json document = nlohmann::json::parse(run.output, nullptr, false);
+  ASSERT_FALSE(document.is_discarded()) << "not JSON: " << run.output;
   ASSERT_TRUE(document.contains("plugins"));
   for (const auto& plugin : document["plugins"]) {
     for (const char* key : {"name", "kind", "version", "abi", "path", "status", "reason"}) {
@@ -54,7 +35,7 @@ TEST(PluginsCommand, JsonListsGoodAndBrokenPluginsWithReasons) {
   const auto plugins = by_name(document);
 
   // The built-in default folder next to the binary holds sim_device.
-  ASSERT_TRUE(plugins.count("sim_device")) << run.out;
+  ASSERT_TRUE(plugins.count("sim_device")) << run.output;
   EXPECT_EQ(plugins.at("sim_device")["kind"], "device");
   EXPECT_EQ(plugins.at("sim_device")["status"], "ok");
   EXPECT_EQ(plugins.at("sim_device")["abi"], 2);
@@ -90,16 +71,16 @@ TEST(PluginsCommand, JsonListsGoodAndBrokenPluginsWithReasons) {
 }
 
 TEST(PluginsCommand, TableNamesFailedPluginAndReason) {
-  const RunResult run = run_deixis(std::string("--plugin-path ") + DEIXIS_PLUGIN_FIXTURE_DIR + " plugins");
-  ASSERT_EQ(run.exit_code, 0) << run.out;
-  EXPECT_NE(run.out.find("fixture_init_fails"), std::string::npos) << run.out;
-  EXPECT_NE(run.out.find("init failed: calibration table missing"), std::string::npos) << run.out;
+  const CommandResult run = run_deixis(std::string("--plugin-path ") + DEIXIS_PLUGIN_FIXTURE_DIR + " plugins");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("fixture_init_fails"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("init failed: calibration table missing"), std::string::npos) << run.output;
 }
 
 TEST(PluginsCommand, UnreadablePluginPathExitsOneNamingTheFolder) {
-  const RunResult run = run_deixis("--plugin-path /nonexistent/deixis-plugins plugins --json", true);
-  EXPECT_EQ(run.exit_code, 1) << run.out;
-  EXPECT_NE(run.out.find("/nonexistent/deixis-plugins"), std::string::npos) << run.out;
+  const CommandResult run = run_deixis("--plugin-path /nonexistent/deixis-plugins plugins --json", true);
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("/nonexistent/deixis-plugins"), std::string::npos) << run.output;
 }
 
 TEST(PluginsCommand, BadUsageExitsTwo) {

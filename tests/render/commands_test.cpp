@@ -15,7 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("deixis_render_test_" + name); }
+fs::path temp_path(const std::string& name) { return test::temp_path("deixis_render_test_", name); }
 
 TEST(RenderCommand, WritesAPngOfTheDefaultScenario) {
   const fs::path out = temp_path("default.png");

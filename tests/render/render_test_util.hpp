@@ -3,7 +3,6 @@
 // deixis binary.
 #include <gtest/gtest.h>
 
-#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +12,7 @@
 #include "deixis/render/image.hpp"
 #include "deixis/render/mesh_data.hpp"
 #include "deixis/render/scene.hpp"
+#include "support/command.hpp"
 
 namespace dx::render {
 
@@ -77,22 +77,8 @@ inline Model two_joint_bar() {
   return model;
 }
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-// Runs a shell command line and captures its output.
-inline CommandResult run_command(const std::string& command) {
-  CommandResult result;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return result;
-  std::array<char, 512> buffer;
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using test::CommandResult;
+using test::run_command;
 
 inline std::string deixis_binary() { return std::string(DEIXIS_BIN_DIR) + "/deixis"; }
 

@@ -1,11 +1,8 @@
 // `deixis run` with pointing (engine/app/pointing_session), run as a user would: the deixis
 // binary, offscreen (no DISPLAY) or under Xvfb, reading back the --report JSON and screenshots.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -13,29 +10,16 @@
 #include <nlohmann/json.hpp>
 
 #include "deixis/render/image.hpp"
+#include "support/command.hpp"
 
 namespace dx {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
+using test::run_command;
 
-CommandResult run_command(const std::string& command) {
-  CommandResult result;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return result;
-  std::array<char, 512> buffer;
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
-
-fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("deixis_runpoint_test_" + name); }
+fs::path temp_path(const std::string& name) { return test::temp_path("deixis_runpoint_test_", name); }
 
 // Offscreen: 10 frames per second of scenario time, so 40 frames cover 4 s of the gesture.
 std::string offscreen_run(const std::string& args) {

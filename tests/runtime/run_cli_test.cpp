@@ -1,8 +1,6 @@
 // `deixis run` as a script runs it: offscreen, devices on the command line, the --report JSON.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,28 +8,15 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime_test_util.hpp"
+#include "support/command.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;
-};
+using dx::test::run_command;
 
-CommandResult run_command(const std::string& command) {
-  CommandResult result;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return result;
-  std::array<char, 512> buffer;
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
-
-fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("deixis_run_cli_test_" + name); }
+fs::path temp_path(const std::string& name) { return dx::test::temp_path("deixis_run_cli_test_", name); }
 
 std::string read_file(const fs::path& path) {
   std::ifstream in(path);
