@@ -10,11 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "deixis/device/device_manager.hpp"
-
-
-#define REQUIRE_SIM_DEVICE()                                                                    \
-  if (!std::filesystem::exists(std::string(DEIXIS_PLUGIN_DIR) + "/sim_device.so"))              \
-  GTEST_SKIP() << "sim_device.so is not in " DEIXIS_PLUGIN_DIR " (built with DEIXIS_BUILD_PLUGINS=OFF?)"
+#include "support/plugins.hpp"
 
 namespace {
 
@@ -86,7 +82,7 @@ std::string temp_path(const std::string& name) {
 void touch(const std::string& path) { std::ofstream(path) << "plugged in\n"; }
 
 TEST(DeviceSpec, FirstWordIsThePluginTheRestItsConfig) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   auto spec = dx::DeviceSpec::parse("  sim_device rate=1000  seed=2 ");
   ASSERT_TRUE(spec);
   EXPECT_EQ(spec->plugin, "sim_device");
@@ -102,7 +98,7 @@ TEST(DeviceSpec, FirstWordIsThePluginTheRestItsConfig) {
 }
 
 TEST(DeviceManager, StreamsEverySampleInTimestampOrder) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   Rig rig;
   const int a = rig.open("sim_device clock=virtual frames=16 rate=1000 seed=1");
   const int b = rig.open("sim_device clock=virtual frames=2 rate=120 seed=2");
@@ -134,7 +130,7 @@ TEST(DeviceManager, StreamsEverySampleInTimestampOrder) {
 }
 
 TEST(DeviceManager, UnplugReopensWithBackoff) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   Rig rig;
   const int id = rig.open("sim_device clock=virtual frames=4 fail_after=20");
   rig.step(10.0 / 60.0);  // handshake + 5 reads of 4 frames, then the unplug
@@ -152,7 +148,7 @@ TEST(DeviceManager, UnplugReopensWithBackoff) {
 }
 
 TEST(DeviceManager, SilentDeviceStallsThenRecoversWithinOneSecondOfReturning) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   const std::string plug = temp_path("present_stall");
   touch(plug);
   Rig rig;
@@ -188,7 +184,7 @@ TEST(DeviceManager, SilentDeviceStallsThenRecoversWithinOneSecondOfReturning) {
 }
 
 TEST(DeviceManager, OpenThatThrowsRetriesWithDoublingBackoff) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   Rig rig;
   const int id = rig.open("fixture_throws_in_open");
   dx::DeviceSnapshot s = rig.snap(id);
@@ -216,7 +212,7 @@ TEST(DeviceManager, OpenThatThrowsRetriesWithDoublingBackoff) {
 }
 
 TEST(DeviceManager, GarbageReadsAreRejectedCountedAndExplained) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   Rig rig;
   const int bad_channel = rig.open("fixture_garbage_read");
   const int overflow = rig.open("fixture_garbage_read mode=overflow");
@@ -236,7 +232,7 @@ TEST(DeviceManager, GarbageReadsAreRejectedCountedAndExplained) {
 }
 
 TEST(DeviceManager, MissingPluginGivesAFailedSlotNamingPluginAndPaths) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   Rig rig;
   const int missing = rig.open("no_such_device port=/dev/ttyUSB7");
   const int sim = rig.open("sim_device clock=virtual");
@@ -251,7 +247,7 @@ TEST(DeviceManager, MissingPluginGivesAFailedSlotNamingPluginAndPaths) {
 }
 
 TEST(DeviceManager, BadConfigFailsWithoutRetrying) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   Rig rig;
   const int id = rig.open("sim_device rate=abc");
   rig.step(10.0);
@@ -262,7 +258,7 @@ TEST(DeviceManager, BadConfigFailsWithoutRetrying) {
 }
 
 TEST(DeviceManager, HotReloadRefusedWhileOpenThenPicksUpTheRebuiltFile) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   const std::string plugin = temp_path("fixture_reload.so");
   const std::string reload_dir = std::string(DEIXIS_PLUGIN_FIXTURE_DIR) + "/reload/";
   fs::copy_file(reload_dir + "fixture_reload_v1.so", plugin, fs::copy_options::overwrite_existing);
@@ -288,7 +284,7 @@ TEST(DeviceManager, HotReloadRefusedWhileOpenThenPicksUpTheRebuiltFile) {
 }
 
 TEST(DeviceManager, ChannelsChangedIsReportedOnce) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   Rig rig;
   std::vector<std::pair<int, size_t>> changes;
   rig.devices.on_channels_changed([&](int id, const std::vector<dx_channel_info>& channels) {
@@ -311,7 +307,7 @@ TEST(DeviceManager, ChannelsChangedIsReportedOnce) {
 }
 
 TEST(DeviceManager, CommandsReachTheDeviceAndUnknownOnesAreNotSupported) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   Rig rig;
   const int id = rig.open("sim_device clock=virtual frames=1");
   const int v1 = rig.open("fixture_v1_device");
@@ -337,7 +333,7 @@ TEST(DeviceManager, CommandsReachTheDeviceAndUnknownOnesAreNotSupported) {
 }
 
 TEST(DeviceManager, AbiOnePluginStreamsConvertedSamples) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   Rig rig;
   const int id = rig.open("fixture_v1_device");
   const auto samples = rig.step(0.5);
@@ -358,7 +354,7 @@ TEST(DeviceManager, AbiOnePluginStreamsConvertedSamples) {
 }
 
 TEST(DeviceManager, BoundPerPollDropsOldestAndCounts) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   dx::WatchdogOptions options;
   options.max_samples_per_poll = 10;
   Rig rig(options);
@@ -372,7 +368,7 @@ TEST(DeviceManager, BoundPerPollDropsOldestAndCounts) {
 }
 
 TEST(DeviceManager, ReplaceKeepsTheIdAndSwapsTheDevice) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   Rig rig;
   const int id = rig.open("fixture_v1_device");
   rig.step(0.1);

@@ -9,10 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/command.hpp"
-
-#define REQUIRE_SIM_DEVICE()                                                                    \
-  if (!std::filesystem::exists(std::string(DEIXIS_PLUGIN_DIR) + "/sim_device.so"))              \
-  GTEST_SKIP() << "sim_device.so is not in " DEIXIS_PLUGIN_DIR " (built with DEIXIS_BUILD_PLUGINS=OFF?)"
+#include "support/plugins.hpp"
 
 namespace {
 
@@ -28,7 +25,7 @@ nlohmann::json parse(const CommandResult& run) {
 }
 
 TEST(DevicesCommand, ListsDevicePluginsWithTheirConfigKeys) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   const CommandResult run = run_deixis(kFixtures + "devices --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json document = parse(run);
@@ -56,7 +53,7 @@ TEST(DevicesCommand, ListsDevicePluginsWithTheirConfigKeys) {
 }
 
 TEST(DevicesCommand, ProbeStreamsSimDevice) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   const CommandResult run = run_deixis("devices probe \"sim_device rate=200\" --seconds 1.2 --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json probe = parse(run);
@@ -104,7 +101,7 @@ TEST(DevicesCommand, ProbeOfGarbageReadsExitsOneWithTheReason) {
 }
 
 TEST(DevicesCommand, ProbeOfAnUnpluggedDeviceReportsTheLoss) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   const CommandResult run = run_deixis("devices probe \"sim_device rate=100 fail_after=20\" --seconds 0.5 --json");
   EXPECT_EQ(run.exit_code, 0) << "it did stream before the unplug: " << run.output;
   const nlohmann::json probe = parse(run);
@@ -114,7 +111,7 @@ TEST(DevicesCommand, ProbeOfAnUnpluggedDeviceReportsTheLoss) {
 }
 
 TEST(DevicesCommand, BadUsageExitsTwo) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   EXPECT_EQ(run_deixis("devices probe").exit_code, 2);
   EXPECT_EQ(run_deixis("devices probe \"sim_device\" --seconds -1").exit_code, 2);
   EXPECT_EQ(run_deixis("devices probe \"rate=1\"").exit_code, 2);

@@ -3,9 +3,12 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "support/command.hpp"
+#include "support/plugins.hpp"
 
 namespace {
 
@@ -19,6 +22,7 @@ std::map<std::string, nlohmann::json> by_name(const nlohmann::json& document) {
 }
 
 TEST(PluginsCommand, JsonListsGoodAndBrokenPluginsWithReasons) {
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   const CommandResult run = run_deixis(std::string("--plugin-path ") + DEIXIS_PLUGIN_FIXTURE_DIR + " plugins --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json document = nlohmann::json::parse(run.output, nullptr, false);

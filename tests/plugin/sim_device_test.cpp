@@ -12,11 +12,7 @@
 #include <filesystem>
 
 #include "deixis/plugin/plugin_host.hpp"
-
-
-#define REQUIRE_SIM_DEVICE()                                                                   \
-  if (!std::filesystem::exists(std::string(DEIXIS_PLUGIN_DIR) + "/sim_device.so"))                   \
-  GTEST_SKIP() << "sim_device.so is not in " DEIXIS_PLUGIN_DIR " (built with DEIXIS_BUILD_PLUGINS=OFF?)"
+#include "support/plugins.hpp"
 
 namespace {
 
@@ -51,7 +47,7 @@ std::vector<dx_sample> read_all(dx::Device& device, size_t capacity = 256) {
 }
 
 TEST(SimDevice, ChannelsDescribeTheRig) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   dx::Device device = sim.open("rate=90 seed=3");
   const std::vector<dx_channel_info> channels = device.channels();
@@ -73,7 +69,7 @@ TEST(SimDevice, ChannelsDescribeTheRig) {
 }
 
 TEST(SimDevice, ResetThenSyncThenStreaming) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   dx::Device device = sim.open("clock=virtual");
   std::string reason;
@@ -90,7 +86,7 @@ TEST(SimDevice, ResetThenSyncThenStreaming) {
 }
 
 TEST(SimDevice, VirtualClockFramesAreTimestampedAndValid) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   dx::Device device = sim.open("rate=120 seed=1 clock=virtual frames=4");
   read_all(device);  // reset
@@ -136,7 +132,7 @@ TEST(SimDevice, VirtualClockFramesAreTimestampedAndValid) {
 }
 
 TEST(SimDevice, OrientationActuallyMoves) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   dx::Device device = sim.open("clock=virtual frames=60");
   read_all(device);
@@ -154,7 +150,7 @@ TEST(SimDevice, OrientationActuallyMoves) {
 }
 
 TEST(SimDevice, SameSeedRepeatsOtherSeedDiffers) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   auto collect = [&](const std::string& config) {
     dx::Device device = sim.open(config);
@@ -178,7 +174,7 @@ TEST(SimDevice, SameSeedRepeatsOtherSeedDiffers) {
 }
 
 TEST(SimDevice, SmallReadBuffersLoseNothing) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   dx::Device device = sim.open("clock=virtual frames=1");
   read_all(device);
@@ -201,7 +197,7 @@ TEST(SimDevice, SmallReadBuffersLoseNothing) {
 }
 
 TEST(SimDevice, SimulatedUnplugReportsDeviceLost) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   dx::Device device = sim.open("clock=virtual frames=2 fail_after=3");
   read_all(device);
@@ -220,7 +216,7 @@ TEST(SimDevice, SimulatedUnplugReportsDeviceLost) {
 }
 
 TEST(SimDevice, BadConfigIsRefusedWithTheKey) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   struct Case {
     const char* config;
@@ -238,7 +234,7 @@ TEST(SimDevice, BadConfigIsRefusedWithTheKey) {
 }
 
 TEST(SimDevice, MonotonicClockStampsInHostTime) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   dx::Device device = sim.open("rate=200");
   read_all(device);
@@ -257,7 +253,7 @@ TEST(SimDevice, MonotonicClockStampsInHostTime) {
 }
 
 TEST(SimDevice, AbiTwoFieldsSequenceDeviceTimeQuality) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   const dx::PluginRecord* record = sim.host.find_plugin("sim_device");
   ASSERT_NE(record, nullptr);
@@ -278,7 +274,7 @@ TEST(SimDevice, AbiTwoFieldsSequenceDeviceTimeQuality) {
 }
 
 TEST(SimDevice, ImuChannelsCarryUnitsAndVectors) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   dx::Device device = sim.open("clock=virtual imu=1");
   ASSERT_EQ(device.channels().size(), 10u);
@@ -293,7 +289,7 @@ TEST(SimDevice, ImuChannelsCarryUnitsAndVectors) {
 }
 
 TEST(SimDevice, CommandsAndChannelsChanged) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   dx::Device device = sim.open("clock=virtual nunchuk_after=2");
   std::vector<dx_sample> samples(64);
@@ -315,7 +311,7 @@ TEST(SimDevice, CommandsAndChannelsChanged) {
 }
 
 TEST(SimDevice, PresentFileGatesOpenAndPresence) {
-  REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   SimHost sim;
   const std::string plug = std::string(DEIXIS_TEST_BINARY_DIR) + "/sim_present_file";
   std::remove(plug.c_str());

@@ -11,6 +11,7 @@
 
 #include "deixis/render/image.hpp"
 #include "support/command.hpp"
+#include "support/plugins.hpp"
 
 namespace dx {
 namespace {
@@ -35,6 +36,7 @@ nlohmann::json read_report(const fs::path& path) {
 glm::vec3 vec(const nlohmann::json& j) { return {j.at(0).get<float>(), j.at(1).get<float>(), j.at(2).get<float>()}; }
 
 TEST(RunPointing, TheDrawnTrainerPointsAtTheSelectedObject) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   const fs::path report = temp_path("valve.json");
   fs::remove(report);
   auto result = run_command(offscreen_run("--select valve_wheel --frames 40 --hold-stroke --validation --report " +
@@ -61,6 +63,7 @@ TEST(RunPointing, TheDrawnTrainerPointsAtTheSelectedObject) {
 }
 
 TEST(RunPointing, TargetsOnBothSidesUseTheArmOnTheirSide) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   // The valve (+X) and the control panel (-X) stand on opposite sides of the trainer in the default scenario;
   // whichever arm each gets, the two must differ and both gestures must reach their targets.
   std::string arms[2];
@@ -79,6 +82,7 @@ TEST(RunPointing, TargetsOnBothSidesUseTheArmOnTheirSide) {
 }
 
 TEST(RunPointing, PointingChangesThePicture) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   const fs::path with = temp_path("with.png"), without = temp_path("without.png");
   fs::remove(with);
   fs::remove(without);
@@ -93,6 +97,7 @@ TEST(RunPointing, PointingChangesThePicture) {
 }
 
 TEST(RunPointing, NoSelectionLeavesTheTrainerAlone) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   const fs::path report = temp_path("none.json");
   fs::remove(report);
   auto result = run_command(offscreen_run("--frames 2 --report " + report.string()));
@@ -126,6 +131,7 @@ TEST(RunPointing, AnUnknownClusterIsReported) {
 }
 
 TEST(RunPointing, WindowUnderXvfbWithThePanel) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   if (run_command("command -v xvfb-run").exit_code != 0) GTEST_SKIP() << "xvfb-run not installed";
   const fs::path report = temp_path("window.json"), shot = temp_path("window.png");
   fs::remove(report);

@@ -5,6 +5,13 @@ add_executable(runtime_tests ${sources})
 target_link_libraries(runtime_tests PRIVATE ${DEIXIS_TEST_LIBS} deixis_runtime deixis_test_support
                                             GTest::gtest_main GTest::gmock)
 add_dependencies(runtime_tests deixis_shaders)
+# Broken device plugins from tests/plugin (an open that throws, garbage reads).
+target_compile_definitions(runtime_tests PRIVATE DEIXIS_PLUGIN_FIXTURE_DIR="${CMAKE_BINARY_DIR}/tests/plugin/fixtures")
+foreach(fixture fixture_throws_in_open fixture_garbage_read)
+  if(TARGET ${fixture})
+    add_dependencies(runtime_tests ${fixture})
+  endif()
+endforeach()
 if(TARGET sim_device)
   add_dependencies(runtime_tests sim_device)
 endif()

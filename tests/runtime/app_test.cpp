@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <filesystem>
 
 #include "deixis/anim/humanoid.hpp"
 #include "deixis/core/quat.hpp"
@@ -65,7 +66,7 @@ void expect_pose_follows(App& app, const std::map<std::string, glm::quat>& sampl
 }
 
 TEST(App, VirtualSimDeviceDrivesTheDrawnPose) {
-  DEIXIS_REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   auto host = test_host();
   AppOptions options = offscreen_options(10);
   const std::string config = "clock=virtual rate=120 seed=3";
@@ -84,7 +85,7 @@ TEST(App, VirtualSimDeviceDrivesTheDrawnPose) {
 }
 
 TEST(App, SwappingTheDeviceMidRunFollowsTheNewOne) {
-  DEIXIS_REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   auto host = test_host();
   AppOptions options = offscreen_options(12);
   options.devices = {{"sim_device", "clock=virtual seed=3"}};
@@ -106,7 +107,7 @@ TEST(App, SwappingTheDeviceMidRunFollowsTheNewOne) {
 }
 
 TEST(App, EntitiesForObjectsCharacterCameraAndDevices) {
-  DEIXIS_REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   auto host = test_host();
   AppOptions options = offscreen_options(2);
   options.devices = {{"sim_device", "clock=virtual"}};
@@ -141,7 +142,7 @@ TEST(App, MissingPluginIsAFailedDeviceAndTheAppRuns) {
 }
 
 TEST(App, UnpluggedDeviceIsReopenedAndTheAppRuns) {
-  DEIXIS_REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   auto host = test_host();
   AppOptions options = offscreen_options(30);  // 1 s of virtual time
   options.devices = {{"sim_device", "clock=virtual fail_after=20"}};
@@ -155,8 +156,49 @@ TEST(App, UnpluggedDeviceIsReopenedAndTheAppRuns) {
   EXPECT_GT(snapshot[0].samples, 20u);
 }
 
+TEST(App, BrokenDevicePluginsAreReportedAndTheAppRuns) {
+  auto host = test_host();
+  for (const char* name : {"fixture_throws_in_open", "fixture_garbage_read"}) {
+    const std::string path = std::string(DEIXIS_PLUGIN_FIXTURE_DIR) + "/" + name + ".so";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is not built";
+    ASSERT_EQ(host->load(path).status, PluginStatus::Ok) << path;
+  }
+  AppOptions options = offscreen_options(75);  // 2.5 s of virtual time: past the 2 s watchdog
+  options.devices = {{"fixture_throws_in_open", ""}, {"fixture_garbage_read", ""}};
+  auto app = App::create(options, *host);
+  ASSERT_TRUE(app) << app.error().message;
+  ASSERT_TRUE((*app)->run());
+  EXPECT_EQ((*app)->result().frames_drawn, 75);
+  const auto report = (*app)->report(false);
+  ASSERT_EQ(report["devices"].size(), 2u) << report.dump(2);
+  for (const auto& device : report["devices"]) {
+    EXPECT_NE(device["status"], "streaming") << device.dump();
+    EXPECT_GT(device["errors"].get<int>(), 0) << device.dump();
+    EXPECT_EQ(device["samples"], 0) << device.dump();
+  }
+  EXPECT_NE(report["devices"][0]["reason"].get<std::string>().find("exception"), std::string::npos)
+      << report["devices"][0].dump();
+  EXPECT_EQ((*app)->world().count<DeviceDrive>(), 0u);  // nothing valid to drive the character with
+}
+
+TEST(App, EverySampleOfTheDeviceIsConsumed) {
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
+  auto host = test_host();
+  AppOptions options = offscreen_options(6);
+  options.devices = {{"sim_device", "clock=virtual frames=7"}};  // several device frames per step
+  auto app = App::create(options, *host);
+  ASSERT_TRUE(app) << app.error().message;
+  ASSERT_TRUE((*app)->run());
+  const auto snapshot = (*app)->devices().snapshot(0);
+  ASSERT_EQ(snapshot.size(), 1u);
+  uint64_t consumed = 0;
+  (*app)->world().each<DeviceInput>([&](DeviceInput& input) { consumed += input.samples_consumed; });
+  EXPECT_GT(snapshot[0].samples, 0u);
+  EXPECT_EQ(consumed, snapshot[0].samples);
+}
+
 TEST(App, VirtualRunsReportTheSame) {
-  DEIXIS_REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   auto run_once = [] {
     auto host = test_host();
     AppOptions options = offscreen_options(8);

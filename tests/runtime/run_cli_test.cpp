@@ -31,7 +31,7 @@ std::string run(const std::string& args) {
 }
 
 TEST(RunCli, VirtualRunsGiveByteIdenticalReports) {
-  DEIXIS_REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   const fs::path a = temp_path("a.json"), b = temp_path("b.json");
   const std::string args = "--frames 6 --clock virtual --device 'sim_device clock=virtual seed=4' --report ";
   auto first = run_command(run(args + a.string()));
@@ -83,7 +83,7 @@ TEST(RunCli, MissingDevicePluginIsReportedAndTheRunGoesOn) {
 }
 
 TEST(RunCli, ReplaceDeviceMidRun) {
-  DEIXIS_REQUIRE_SIM_DEVICE();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
   const fs::path report = temp_path("replace.json");
   auto result = run_command(run("--frames 6 --clock virtual --device 'sim_device clock=virtual' "
                                 "--replace-device '3 sim_device clock=virtual seed=2' --report " + report.string()));

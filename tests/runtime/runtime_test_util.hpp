@@ -8,14 +8,10 @@
 
 #include "deixis/plugin/plugin_host.hpp"
 #include "deixis/runtime/app.hpp"
+#include "support/plugins.hpp"
 
 namespace dx::runtime::test {
 
-inline bool have_sim_device() { return std::filesystem::exists(std::string(DEIXIS_PLUGIN_DIR) + "/sim_device.so"); }
-
-#define DEIXIS_REQUIRE_SIM_DEVICE()                                                               \
-  if (!::dx::runtime::test::have_sim_device())                                                    \
-  GTEST_SKIP() << "sim_device.so is not in " DEIXIS_PLUGIN_DIR " (built with DEIXIS_BUILD_PLUGINS=OFF?)"
 
 inline std::unique_ptr<PluginHost> test_host() {
   PluginHostOptions options;
