@@ -9,6 +9,7 @@
 #include "deixis/ops/cluster_source.hpp"
 #include "deixis/plugin/plugin_host.hpp"
 #include "synthetic.hpp"
+#include "support/plugins.hpp"
 
 namespace dx::blend {
 namespace {
@@ -58,7 +59,7 @@ struct AbiCluster {
 std::string plugin_path() { return std::string(DEIXIS_PLUGIN_DIR) + "/inverse_blending.so"; }
 
 TEST(BlendInverseOperation, SynthesizesThroughTheAbi) {
-  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   PluginHostOptions options;
   options.use_environment = false;
   options.use_default_dir = false;
@@ -144,7 +145,7 @@ glm::vec3 target_of(const AbiCluster& c) {
 }
 
 TEST(BlendInverseOperation, IkArmComesFromTheIkPluginThroughFindOperation) {
-  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   AbiCluster c;
   const glm::vec3 target = target_of(c);
   c.args.target = {target.x, target.y, target.z};
@@ -174,7 +175,7 @@ TEST(BlendInverseOperation, IkArmComesFromTheIkPluginThroughFindOperation) {
 }
 
 TEST(BlendInverseOperation, Version2FieldsMatchTheLibraryAndVersion1CallersStillWork) {
-  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   AbiCluster c;
   auto prepared = prepare_cluster(c.data.skeleton, c.data.arm, c.data.pointers(), c.data.stroke_frame);
   const glm::vec3 target = target_of(c);
@@ -271,7 +272,7 @@ void expect_identical(const AbiResults& a, const AbiResults& b, const std::vecto
 }
 
 TEST(BlendPrepare, HandleGivesTheSameResultsAsTheViews) {
-  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   auto host = host_with({"inverse_blending", "ik"});
   ASSERT_EQ(host->find_operation("blend.inverse")->version, 3u);
   AbiCluster c;
@@ -325,7 +326,7 @@ TEST(BlendPrepare, HandleGivesTheSameResultsAsTheViews) {
 }
 
 TEST(BlendPrepare, ReleaseIsSafeForNullStaleAndForeignHandles) {
-  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   auto host = host_with({"inverse_blending"});
   AbiCluster c;
   EXPECT_TRUE(release_on(*host, nullptr).ok()) << "NULL is a no-op";
@@ -361,7 +362,7 @@ TEST(BlendPrepare, ReleaseIsSafeForNullStaleAndForeignHandles) {
 }
 
 TEST(BlendPrepare, BadClusterIsRefusedWithAReasonAndNoHandle) {
-  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   auto host = host_with({"inverse_blending"});
   AbiCluster c;
   dx_blend_prepare_args args = prepare_args(c.args);
@@ -380,7 +381,7 @@ TEST(BlendPrepare, BadClusterIsRefusedWithAReasonAndNoHandle) {
 
 // A version-2 caller's struct ends before `cluster`: whatever lies beyond is not read.
 TEST(BlendPrepare, Version2CallersNeverReadTheHandle) {
-  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   auto host = host_with({"inverse_blending"});
   AbiCluster c;
   const glm::vec3 target = target_of(c);
@@ -397,7 +398,7 @@ TEST(BlendPrepare, Version2CallersNeverReadTheHandle) {
 
 // The error text names the operation once (the host's prefix; the plugin adds none).
 TEST(BlendInverseOperation, ErrorsNameTheOperationOnce) {
-  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   auto host = host_with({"inverse_blending"});
   AbiCluster c;
   c.args.forearm = 0;
@@ -422,7 +423,7 @@ std::unique_ptr<ops::ClusterSource> source_of(const test::SyntheticCluster& data
 }
 
 TEST(BlendClient, PreparesOnceAndSolvesLikeTheCopyPath) {
-  if (!std::filesystem::exists(plugin_path())) GTEST_SKIP() << "plugin not built: " << plugin_path();
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   auto host = host_with({"inverse_blending", "ik"});
   const auto data = test::make_cluster(8);
   const auto source = source_of(data);
