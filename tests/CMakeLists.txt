@@ -5,7 +5,7 @@ set(DEIXIS_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data)
 
 # Libraries every test executable links.
 set(DEIXIS_TEST_LIBS deixis_core deixis_anim deixis_ecs deixis_asset deixis_plugin_host)
-foreach(optional_lib deixis_gesture deixis_render deixis_vest)
+foreach(optional_lib deixis_gesture deixis_render deixis_vest deixis_demo)
   if(TARGET ${optional_lib})
     list(APPEND DEIXIS_TEST_LIBS ${optional_lib})
   endif()
