@@ -1,13 +1,14 @@
 # The `deixis` executable. Every file in commands/ adds one subcommand.
 file(GLOB DEIXIS_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
 if(NOT TARGET deixis_runtime)
-  list(FILTER DEIXIS_COMMAND_SOURCES EXCLUDE REGEX "/run\\.cpp$")  # `deixis run` is the runtime
+  list(FILTER DEIXIS_COMMAND_SOURCES EXCLUDE REGEX "/(run|demonstrate)\\.cpp$")  # both are the runtime
 endif()
 add_executable(deixis main.cpp ${DEIXIS_COMMAND_SOURCES})
 if(TARGET deixis_runtime)
   # `deixis run`: the runtime, with pointing as its systems (blend.inverse via engine/ops).
-  target_sources(deixis PRIVATE pointing_session.cpp pointing_systems.cpp)
-  target_link_libraries(deixis PRIVATE deixis_runtime)
+  # Demonstration (`deixis demonstrate`, `deixis run --demonstrate`): engine/demo through its systems.
+  target_sources(deixis PRIVATE pointing_session.cpp pointing_systems.cpp demonstration_feature.cpp)
+  target_link_libraries(deixis PRIVATE deixis_runtime deixis_demo)
 endif()
 target_compile_definitions(deixis PRIVATE DEIXIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                           DEIXIS_VERSION="${PROJECT_VERSION}")

@@ -40,18 +40,31 @@ ops::Ray ray_at(const ops::BlendOutcome& result, double t_s) {
 
 PointingSession::PointingSession(const PluginHost& host, PointingOptions options)
     : options_(std::move(options)), host_(&host) {
-  // The demonstrated arm now (so a bad file shows at start); the mirrored arm when first needed.
+  load();
+}
+
+// The demonstrated arm now (so a bad file shows at start); the mirrored arm when first needed.
+void PointingSession::load() {
+  clients_.clear();
+  sources_.clear();
+  load_error_.clear();
   auto source = ops::load_cluster_source(*host_, kCommand, options_.db_path, options_.cluster);
   if (source) {
     if (auto op = ops::require_operation(*host_, kCommand, "blend.inverse"); !op) source = op.error();
   }
   if (!source) {
     load_error_ = source.error().message;
+    state_ = PointingState{};
     state_.status = "unavailable";
     state_.reason = load_error_;
     return;
   }
   sources_.push_back(std::move(*source));
+}
+
+void PointingSession::reload() {
+  state_ = PointingState{};  // its result points into the sources being replaced
+  load();
 }
 
 Result<const ops::ClusterSource*> PointingSession::source_for(dx::Arm arm) {

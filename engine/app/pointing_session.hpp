@@ -60,6 +60,8 @@ class PointingSession {
   PointingSession(const PluginHost& host, PointingOptions options);
 
   const std::string& load_error() const { return load_error_; }
+  // Loads the cluster again (the demonstration changed it): the next selection uses it.
+  void reload();
   bool available() const { return load_error_.empty(); }
   const PointingState& state() const { return state_; }
 
@@ -76,6 +78,7 @@ class PointingSession {
   void draw_panel();
 
  private:
+  void load();
   Result<const ops::ClusterSource*> source_for(dx::Arm arm);
   const ops::BlendClient& client_for(const ops::ClusterSource& source);
   void solve(const render::ObjectDraw& target, const PointingCharacter& character);

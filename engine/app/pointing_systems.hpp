@@ -21,6 +21,7 @@ class PointingFeature {
   bool available() const { return session_->available(); }
   const std::string& load_error() const { return session_->load_error(); }
   const PointingSession& session() const { return *session_; }
+  void reload() { session_->reload(); }
 
  private:
   std::unique_ptr<PointingSession> session_;

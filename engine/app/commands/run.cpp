@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "deixis/app/command.hpp"
+#include "deixis/app/demonstration_feature.hpp"
 #include "deixis/app/pointing_systems.hpp"
 #include "deixis/render/stage.hpp"
 #include "deixis/runtime/app.hpp"
@@ -44,6 +45,8 @@ struct RunJob {
   std::string vest = "content/vests/paper.json";
   std::string cluster = "point";
   bool no_pointing = false;
+  bool demonstrate = false;
+  std::string auto_action = "none";
   bool hold_stroke = false;
   std::string report;
   bool timings = false;
@@ -103,6 +106,12 @@ struct RunJob {
     auto created = runtime::App::create(app, host);
     if (!created) return fail(created.error().message);
     runtime::App& runtime_app = **created;
+    std::unique_ptr<DemonstrationFeature> demonstration;
+    if (demonstrate) {  // before pointing: its capture must see the vest's pose first
+      auto made = make_demonstration(runtime_app);
+      if (!made) return fail(made.error().message);
+      demonstration = std::move(*made);
+    }
     std::unique_ptr<PointingFeature> pointing;
     if (!no_pointing) {
       pointing = std::make_unique<PointingFeature>(
@@ -110,6 +119,7 @@ struct RunJob {
       if (!pointing->available())
         std::fprintf(stderr, "deixis: pointing unavailable: %s\n", pointing->load_error().c_str());
     }
+    if (demonstration) connect_demonstration(runtime_app, *demonstration, pointing.get());
     const Status ran = runtime_app.run();
     if (runtime_app.devices_panel().recording()) {
       const Status stopped = runtime_app.devices_panel().stop_recording();
@@ -117,7 +127,7 @@ struct RunJob {
       if (!stopped) return kExitFailed;
     }
     if (!report.empty()) {
-      if (Status s = write_report(runtime_app, pointing.get()); !s) return fail(s.message());
+      if (Status s = write_report(runtime_app, pointing.get(), demonstration.get()); !s) return fail(s.message());
     }
     if (!ran) return fail(ran.message());
     const runtime::AppResult& result = runtime_app.result();
@@ -131,14 +141,74 @@ struct RunJob {
     return kExitOk;
   }
 
+  // The demonstration writes to --db; the shipped database is not written: a copy in out/ is.
+  Result<std::unique_ptr<DemonstrationFeature>> make_demonstration(runtime::App& runtime_app) {
+    auto action = demo::parse_auto_action(auto_action);
+    if (!action) return action.error();
+    if (db == "content/gestures/default.db") {
+      const std::string copy = "out/demonstration.db";
+      std::error_code ec;
+      std::filesystem::create_directories("out", ec);
+      if (!std::filesystem::exists(copy) &&
+          !std::filesystem::copy_file(resolve_content_path(db), copy, ec))
+        return make_error("--demonstrate: cannot copy {} to {}: {}", db, copy, ec.message());
+      std::fprintf(stderr, "deixis: demonstrating into %s (a copy of the default database)\n", copy.c_str());
+      db = copy;
+    }
+    const Skeleton* skeleton = nullptr;
+    runtime_app.world().each<runtime::Character>([&](runtime::Character& c) {
+      if (!skeleton) skeleton = c.skeleton;
+    });
+    if (!skeleton) return make_error("--demonstrate: the scenario has no character");
+    demo::SessionOptions options;
+    options.db_path = db;
+    options.cluster = cluster;
+    options.auto_action = *action;
+    options.skeleton_name = "trainer";
+    auto session = demo::DemonstrationSession::open(options, *skeleton);
+    if (!session) return session.error();
+    return std::make_unique<DemonstrationFeature>(runtime_app.world(), runtime_app.devices(), std::move(*session));
+  }
+
+  // The panel, the coverage sphere, the synthesis reloaded after each change (and the
+  // selection solved again), and a demonstration armed when a target is out of coverage.
+  static void connect_demonstration(runtime::App& runtime_app, DemonstrationFeature& demonstration,
+                                    PointingFeature* pointing) {
+    runtime_app.add_panel([&demonstration] { demonstration.draw_panel(); });
+    ecs::World& world = runtime_app.world();
+    world.add_system(ecs::Phase::Present, "demonstration_debug", [&demonstration](ecs::World& w, const ecs::Tick&) {
+      render::Scene* scene = w.resource<render::Scene>();
+      if (scene && !scene->characters.empty()) demonstration.draw_debug(scene->debug, scene->characters.front().transform);
+    });
+    if (!pointing) return;
+    demonstration.on_changed([pointing, &world] {
+      pointing->reload();
+      runtime::Selection* selection = world.resource<runtime::Selection>();
+      if (selection && selection->object >= 0) selection->changed = true;
+    });
+    auto armed_for = std::make_shared<std::string>();
+    world.add_system(ecs::Phase::Present, "demonstration_arm", [&demonstration, pointing, armed_for](ecs::World&, const ecs::Tick&) {
+      const PointingState& state = pointing->session().state();
+      if (state.status != "insufficient_examples") {
+        armed_for->clear();
+        return;
+      }
+      if (*armed_for == state.object) return;
+      *armed_for = state.object;
+      if (!demonstration.session().recording()) demonstration.queue(demo::Command::ToggleRecording);
+    });
+  }
+
   // The pointing result (as before) plus the runtime's devices and systems.
-  Status write_report(const runtime::App& runtime_app, const PointingFeature* pointing) const {
+  Status write_report(const runtime::App& runtime_app, const PointingFeature* pointing,
+                      const DemonstrationFeature* demonstration) const {
     nlohmann::ordered_json json =
         pointing ? pointing->session().report_json() : nlohmann::ordered_json{{"status", "off"}};
     // Measured timings differ from run to run; virtual-time reports leave them out (null)
     // unless --timings asks for them, so two such reports compare byte for byte.
     const nlohmann::ordered_json runtime_json = runtime_app.report(timings || !app.virtual_time);
     for (auto it = runtime_json.begin(); it != runtime_json.end(); ++it) json[it.key()] = it.value();
+    if (demonstration) json["demonstration"] = demonstration->report_json();
     std::ofstream out(report);
     if (!(out << json.dump(2) << "\n")) return make_error("{}: cannot write the report", report);
     return {};
@@ -200,6 +270,11 @@ void setup(CLI::App& root, AppContext& context) {
   command->add_option("--cluster", job->cluster, "Cluster of pointing examples")->capture_default_str();
   command->add_flag("--no-pointing", job->no_pointing, "Selecting an object does not make the trainer point");
   command->add_flag("--hold-stroke", job->hold_stroke, "Hold the stroke posture instead of returning to rest");
+  command->add_flag("--demonstrate", job->demonstrate,
+                    "Programming by demonstration: the Demonstration panel, keys and the remote's buttons change --db "
+                    "(the default database is copied to out/demonstration.db first; docs/demonstration.md)");
+  command->add_option("--auto", job->auto_action, "With --demonstrate: every accepted segment does create, refine or none")
+      ->capture_default_str();
   command->add_option("--report", job->report, "Write the pointing result, devices and systems as JSON at exit");
   command->add_flag("--timings", job->timings, "Put measured timings in a virtual-time report too");
   command->callback([job, &context] { context.exit_code = job->Run(context); });
