@@ -34,14 +34,25 @@ struct SegmentationOptions {
   double sample_hz = 60.0;          // the stream is resampled to this rate before filtering
   int median_window = 5;            // samples of the sliding median on the hand speed (odd)
   int average_window = 5;           // samples of the moving average after it (odd)
+  // The hand velocity is the slope of a least-squares line through the wrist positions over
+  // this span (centred): the sensors' noise averages out instead of being differentiated;
+  // 0 takes central differences of neighbouring samples (noise-free input).
+  double slope_s = 0.25;
   float rest_speed = 0.15f;         // rest: filtered hand speed below this x arm length per second
   double rest_min_s = 0.25;         // ... held at least this long
   double min_duration_s = 0.6;      // segments shorter than this are rejected ("too short")
   double max_duration_s = 8.0;      // ... longer than this too ("too long")
+  // A rest away from where the segment started is a hold at the target, not its end; the
+  // segment is rejected ("no return phase") when the hand stays away longer than this.
+  double max_hold_s = 2.0;
   float min_extent = 0.15f;         // the hand must leave rest by this x arm length
   float min_return = 0.5f;          // ... and come back at least this fraction of the way
   float max_pause = 0.5f;           // stroke speed below this x the smaller peak
   float second_stroke = 0.5f;       // another clear minimum deeper than this x peak: "two strokes"
+  // The stroke is found as at import (DetectStrokeJob with its default 5-frame window) on the
+  // segment's wrist track resampled to this rate, the captures' 30 fps: the filters' span and
+  // the hold rule are in frames, so another rate would put a held stroke elsewhere.
+  double stroke_hz = 30.0;
 };
 nlohmann::ordered_json to_json(const SegmentationOptions& options);
 // Strict: unknown keys and out-of-range values are errors naming the key.
@@ -66,7 +77,7 @@ class StreamSegmenter {
   StreamSegmenter(const Skeleton& skeleton, const PointerRig& rig, SegmentationOptions options = {});
 
   // One sample of the mapped stream. Times must increase; a sample at or before the previous
-  // one is ignored. Cost: FK of the arm chain plus the filters (bench: segmentation_bench).
+  // one is ignored. Cost: FK of the arm chain plus the filters (tests/bench/demo_bench.cpp).
   void push(double time_s, const Pose& pose);
   // Segments finished since the last call, oldest first.
   std::vector<Segment> take_segments();
