@@ -12,7 +12,7 @@ PACKAGES=(
   libglfw3-dev libglm-dev libtinygltf-dev libstb-dev libimgui-dev libhidapi-dev libserialport-dev libmeshoptimizer-dev libfreetype-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libsqlite3-dev libeigen3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  xvfb xauth twm assimp-testmodels
+  xvfb xauth twm xdotool assimp-testmodels
   python3-matplotlib
 )
 

@@ -7,6 +7,8 @@
 
 #include <imgui.h>
 
+#include "ui_trace.hpp"
+
 namespace dx::runtime {
 namespace {
 
@@ -76,7 +78,10 @@ void DevicesPanel::record(const DeviceManager& devices, const std::vector<Device
 void DevicesPanel::draw_record_row(const DeviceManager& devices, uint64_t now_ns) {
   // R toggles too, unless a text field has the keyboard (ImGui 1.86: native GLFW key codes, 'R').
   const bool key = !ImGui::GetIO().WantTextInput && ImGui::IsKeyPressed('R', false);
-  if (ImGui::Button(recorder_ ? "Stop recording" : "Record") || key) {
+  const bool clicked = ImGui::Button(recorder_ ? "Stop recording" : "Record");
+  ui_trace::item_rect("record_button");
+  if (clicked || key) {
+    ui_trace::event(std::string(recorder_ ? "record stop " : "record start ") + (clicked ? "button" : "key"));
     const Status s = recorder_ ? stop_recording() : start_recording(devices, now_ns);
     if (!s) message_ = s.message();
   }

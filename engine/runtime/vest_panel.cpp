@@ -6,6 +6,7 @@
 #include <imgui.h>
 
 #include "deixis/runtime/systems.hpp"
+#include "ui_trace.hpp"
 
 namespace dx::runtime {
 namespace {
@@ -61,6 +62,7 @@ void draw_vest_panel(ecs::World& world) {
     if (any) return;
     any = true;
     ImGui::TextColored(state_colour(drive.state), "%s", to_string(drive.state));
+    ui_trace::state("vest", to_string(drive.state));
     if (drive.state == DeviceDrive::State::Countdown) {
       ImGui::SameLine();
       ImGui::Text("in %.0f s: hold the T-pose", std::ceil(std::max(0.0, drive.countdown_end_s - now)));
@@ -73,7 +75,12 @@ void draw_vest_panel(ecs::World& world) {
   if (!any) ImGui::TextUnformatted("no device feeds the vest's sites");
   // C does the same unless a text field has the keyboard (ImGui 1.86: native GLFW key codes).
   const bool key = !ImGui::GetIO().WantTextInput && ImGui::IsKeyPressed('C', false);
-  if (ImGui::Button("Calibrate (C)") || key) settings->calibrate_requested = true;
+  const bool clicked = ImGui::Button("Calibrate (C)");
+  ui_trace::item_rect("calibrate_button");
+  if (clicked || key) {
+    ui_trace::event(clicked ? "calibrate button" : "calibrate key");
+    settings->calibrate_requested = true;
+  }
   ImGui::End();
 }
 
