@@ -167,6 +167,13 @@ glm::vec3 wrist_of(const Skeleton& skeleton, const std::vector<int>& path, const
   return position_of(model) - pose.root_translation;
 }
 
+// The median of the first `count` values (odd, at most the array's size).
+float median_of(std::array<float, 101>& values, int count) {
+  const auto middle = values.begin() + count / 2;
+  std::nth_element(values.begin(), middle, values.begin() + count);
+  return *middle;
+}
+
 Pose interpolate(const Pose& a, const Pose& b, float u) {
   Pose pose;
   pose.root_translation = glm::mix(a.root_translation, b.root_translation, u);
@@ -274,6 +281,7 @@ struct StreamSegmenter::State {
     double time_s;
     glm::vec3 wrist;
     Pose pose;
+    glm::vec3 clean{0.0f};  // the wrist after the sliding median
     float raw_speed = 0.0f, median_speed = 0.0f, speed = 0.0f;  // speed: filtered
   };
 
@@ -385,26 +393,27 @@ void StreamSegmenter::State::add_grid_sample(Sample sample) {
 }
 
 // Each stage runs as soon as its centred window is complete, so the filtered speed of sample
-// j is known at sample j + slope_half + median_half + average_half; every result is labelled
+// j is known at sample j + slope_half + 2 median_half + average_half; every result is labelled
 // with its own sample, which undoes the delay.
 void StreamSegmenter::State::filter(long newest) {
-  const long c = newest - slope_half;  // velocity: least-squares slope over [c - h, c + h]
-  if (c - slope_half < 0) return;
-  glm::vec3 sum(0.0f);
-  for (int k = -slope_half; k <= slope_half; ++k) sum += float(k) * at(c + k).wrist;
-  const double weight = slope_half * (slope_half + 1.0) * (2.0 * slope_half + 1.0) / 3.0;  // sum of k^2
-  at(c).raw_speed = float(glm::length(sum) * options.sample_hz / weight);
-
-  const long m = c - median_half;  // the sliding median
-  if (m - median_half < slope_half) return;
+  const long p = newest - median_half;  // 1. the sliding median of the wrist, per axis: a
+  if (p - median_half < 0) return;      //    one-sample spike never reaches the speed
   std::array<float, 101> window{};
-  for (int k = -median_half; k <= median_half; ++k) window[size_t(k + median_half)] = at(m + k).raw_speed;
-  const auto middle = window.begin() + median_half;
-  std::nth_element(window.begin(), middle, window.begin() + 2 * median_half + 1);
-  at(m).median_speed = *middle;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int k = -median_half; k <= median_half; ++k) window[size_t(k + median_half)] = at(p + k).wrist[axis];
+    at(p).clean[axis] = median_of(window, 2 * median_half + 1);
+  }
+  const long c = p - slope_half;  // 2. velocity: least-squares slope over [c - h, c + h]
+  if (c - slope_half < median_half) return;
+  at(c).raw_speed = line_speed(c - slope_half, c + slope_half);
 
-  const long a = m - average_half;  // the moving average
-  if (a - average_half < slope_half + median_half) return;
+  const long m = c - median_half;  // 3. the sliding median of the speed
+  if (m - median_half < median_half + slope_half) return;
+  for (int k = -median_half; k <= median_half; ++k) window[size_t(k + median_half)] = at(m + k).raw_speed;
+  at(m).median_speed = median_of(window, 2 * median_half + 1);
+
+  const long a = m - average_half;  // 4. the moving average
+  if (a - average_half < 2 * median_half + slope_half) return;
   double total = 0.0;
   for (int k = -average_half; k <= average_half; ++k) total += at(a + k).median_speed;
   at(a).speed = latest_speed = float(total / (2 * average_half + 1));
@@ -475,7 +484,7 @@ float StreamSegmenter::State::line_speed(long from, long to) {
   glm::dvec3 sum(0.0);
   double weight = 0.0;
   for (long k = from; k <= to; ++k) {
-    sum += (double(k) - mid) * glm::dvec3(at(k).wrist);
+    sum += (double(k) - mid) * glm::dvec3(at(k).clean);
     weight += (double(k) - mid) * (double(k) - mid);
   }
   return weight > 0.0 ? float(glm::length(sum) * options.sample_hz / weight) : 0.0f;
@@ -486,8 +495,8 @@ float StreamSegmenter::State::line_speed(long from, long to) {
 // entry. Within that span, the exit is where a line through the samples up to it (the past
 // only: still at rest before the exit) first moves faster than the threshold.
 long StreamSegmenter::State::refine_start(long start) {
-  const long span = slope_half + median_half + average_half, window = 2L * slope_half;
-  for (long k = start; k <= std::min(start + span, next_grid - 1); ++k)
+  const long span = slope_half + 2L * median_half + average_half, window = 2L * slope_half;
+  for (long k = start; k <= std::min(start + span, next_grid - 1 - median_half); ++k)
     if (k - window >= base && line_speed(k - window, k) >= rest_threshold) return k;
   return start;
 }
@@ -495,9 +504,9 @@ long StreamSegmenter::State::refine_start(long start) {
 // ... and the entry is where a line through the samples from it on (the future only) has
 // come down below the threshold.
 long StreamSegmenter::State::refine_end(long end) {
-  const long span = slope_half + median_half + average_half, window = 2L * slope_half;
+  const long span = slope_half + 2L * median_half + average_half, window = 2L * slope_half;
   for (long k = end; k >= std::max(end - span, segment_start + 1); --k)
-    if (k + window < next_grid && line_speed(k, k + window) >= rest_threshold) return std::min(end, k + 1);
+    if (k + window < next_grid - median_half && line_speed(k, k + window) >= rest_threshold) return std::min(end, k + 1);
   return end;
 }
 
@@ -511,7 +520,7 @@ std::vector<glm::vec3> StreamSegmenter::State::stroke_track(long start, long end
     const long centre = start + std::lround(i / options.stroke_hz * options.sample_hz);
     glm::vec3 sum(0.0f);
     int count = 0;
-    for (long k = std::max(start, centre - reach); k <= std::min(end, centre + reach); ++k, ++count) sum += at(k).wrist;
+    for (long k = std::max(start, centre - reach); k <= std::min(end, centre + reach); ++k, ++count) sum += at(k).clean;
     track.push_back(sum / float(std::max(count, 1)));
   }
   return track;
@@ -567,7 +576,7 @@ Segment StreamSegmenter::State::analyse(long start, long end) {
 // Keeps what the filters and an open segment still need.
 void StreamSegmenter::State::trim() {
   const long newest = next_grid - 1;
-  long keep = newest - 2L * (slope_half + median_half + average_half) - rest_samples - 2;
+  long keep = newest - 2L * (slope_half + 2L * median_half + average_half) - rest_samples - 2;
   if (phase == Phase::kMoving || phase == Phase::kHold) keep = std::min(keep, segment_start - 1);
   while (!history.empty() && base < keep) {
     history.pop_front();
