@@ -1,5 +1,6 @@
 #include "deixis/asset/gltf_export.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -79,7 +80,10 @@ void write_nodes(const Skeleton& skeleton, json& doc) {
   doc["scene"] = 0;
 }
 
-void write_animation(const Skeleton& skeleton, const Motion& motion, Writer& w, json& doc) {
+// `still[j]`: joint j gets no channel (its node carries a skinned mesh, which glTF places by the
+// skin's joints only, so animating that node would do nothing in a viewer).
+void write_animation(const Skeleton& skeleton, const Motion& motion, const std::vector<bool>& still, Writer& w,
+                     json& doc) {
   const size_t frames = motion.frame_count(), joints = skeleton.size();
   std::vector<float> times(frames);
   for (size_t f = 0; f < frames; ++f) times[f] = static_cast<float>(f / double(motion.frame_rate));
@@ -91,9 +95,10 @@ void write_animation(const Skeleton& skeleton, const Motion& motion, Writer& w, 
   };
   const int translation = w.floats(&motion.root_translations[0].x, frames, 3, "VEC3");
   for (size_t j = 0; j < joints; ++j)
-    if (skeleton.parents[j] == Skeleton::kNoParent) add(translation, j, "translation");
+    if (skeleton.parents[j] == Skeleton::kNoParent && !still[j]) add(translation, j, "translation");
   std::vector<float> values(frames * 4);
   for (size_t j = 0; j < joints; ++j) {
+    if (still[j]) continue;
     bool moves = false;
     glm::quat previous = skeleton.rest_local[j].rotation;
     for (size_t f = 0; f < frames; ++f) {
@@ -108,12 +113,58 @@ void write_animation(const Skeleton& skeleton, const Motion& motion, Writer& w, 
   doc["animations"].push_back({{"name", motion.name}, {"samplers", samplers}, {"channels", channels}});
 }
 
+// Where each mesh instance goes: on its joint's node, or on a node of its own.
+struct Placement {
+  std::vector<bool> on_joint_node;       // per instance
+  std::vector<bool> holds_skinned_mesh;  // per joint: its node carries a skinned mesh
+};
+
+bool is_skin_joint(const Model& model, int joint) {
+  for (const auto& skin : model.skins)
+    if (std::find(skin.joints.begin(), skin.joints.end(), joint) != skin.joints.end()) return true;
+  return false;
+}
+
+// A rigid mesh goes on its joint's node when that node has none yet and the mesh sits exactly
+// there. A skinned mesh ignores its node's transform (glTF 2.0 spec, "Skins"), and the validator
+// warns when that node is animated or has a parent; so it goes on its joint's node only when that
+// node is a root and no skin's joint, else on a new root node.
+Placement place_instances(const Skeleton& skeleton, const Model* model) {
+  Placement out;
+  out.holds_skinned_mesh.assign(skeleton.size(), false);
+  if (!model) return out;
+  std::vector<bool> has_mesh(skeleton.size(), false);
+  for (const auto& instance : model->instances) {
+    const bool skinned = instance.skin >= 0 && size_t(instance.skin) < model->skins.size();
+    const bool fits = instance.mesh >= 0 && size_t(instance.mesh) < model->meshes.size() && instance.joint >= 0 &&
+                      size_t(instance.joint) < skeleton.size() && instance.local == glm::mat4(1.0f) &&
+                      !has_mesh[instance.joint] &&
+                      (!skinned || (skeleton.parents[instance.joint] == Skeleton::kNoParent &&
+                                    !is_skin_joint(*model, instance.joint)));
+    out.on_joint_node.push_back(fits);
+    if (!fits) continue;
+    has_mesh[instance.joint] = true;
+    if (skinned) out.holds_skinned_mesh[instance.joint] = true;
+  }
+  return out;
+}
+
+// JOINTS_0 as written: a slot with zero weight names joint 0, so no unused slot points at a
+// real joint (the validator's ACCESSOR_JOINTS_USED_ZERO_WEIGHT).
+std::vector<glm::u16vec4> used_joints(const Primitive& p) {
+  std::vector<glm::u16vec4> joints = p.joints;
+  for (size_t v = 0; v < joints.size(); ++v)
+    for (int c = 0; c < 4; ++c)
+      if (p.weights[v][c] == 0.0f) joints[v][c] = 0;
+  return joints;
+}
+
 void write_png(void* context, void* data, int size) {
   auto* out = static_cast<std::vector<unsigned char>*>(context);
   out->insert(out->end(), static_cast<unsigned char*>(data), static_cast<unsigned char*>(data) + size);
 }
 
-Status write_meshes(const Model& model, size_t joint_count, Writer& w, json& doc) {
+Status write_meshes(const Model& model, size_t joint_count, const Placement& placement, Writer& w, json& doc) {
   for (size_t i = 0; i < model.images.size(); ++i) {
     const auto& image = model.images[i];
     std::vector<unsigned char> png;
@@ -146,7 +197,8 @@ Status write_meshes(const Model& model, size_t joint_count, Writer& w, json& doc
       if (!p.normals.empty()) attributes["NORMAL"] = w.floats(&p.normals[0].x, n, 3, "VEC3", kArrayBuffer);
       if (!p.uvs.empty()) attributes["TEXCOORD_0"] = w.floats(&p.uvs[0].x, n, 2, "VEC2", kArrayBuffer);
       if (!p.joints.empty()) {
-        attributes["JOINTS_0"] = w.integers(&p.joints[0].x, n, kUnsignedShort, 4, "VEC4", kArrayBuffer);
+        const std::vector<glm::u16vec4> joints = used_joints(p);
+        attributes["JOINTS_0"] = w.integers(&joints[0].x, n, kUnsignedShort, 4, "VEC4", kArrayBuffer);
         attributes["WEIGHTS_0"] = w.floats(&p.weights[0].x, n, 4, "VEC4", kArrayBuffer);
       }
       json primitive = {{"attributes", attributes}, {"mode", 4}};
@@ -165,26 +217,28 @@ Status write_meshes(const Model& model, size_t joint_count, Writer& w, json& doc
       s["inverseBindMatrices"] = w.floats(&skin.inverse_bind[0][0][0], skin.joints.size(), 16, "MAT4");
     doc["skins"].push_back(s);
   }
-  // A mesh goes on its joint's node when that node has none yet and sits exactly there;
-  // otherwise on a new child node carrying the instance's local transform.
-  for (const auto& instance : model.instances) {
+  // A mesh goes on its joint's node or on a new node (a child of the joint carrying the
+  // instance's local transform; a root for a skinned mesh), see place_instances.
+  for (size_t i = 0; i < model.instances.size(); ++i) {
+    const MeshInstance& instance = model.instances[i];
     if (instance.mesh < 0 || size_t(instance.mesh) >= model.meshes.size()) continue;
     if (instance.joint >= int(joint_count)) return make_error("mesh instance: joint {} does not exist", instance.joint);
+    const bool skinned = instance.skin >= 0 && size_t(instance.skin) < model.skins.size();
     json* node = nullptr;
-    if (instance.joint >= 0 && instance.local == glm::mat4(1.0f) && !doc["nodes"][instance.joint].contains("mesh")) {
+    if (placement.on_joint_node[i]) {
       node = &doc["nodes"][instance.joint];
     } else {
       json extra = {{"name", fmt::format("{}_instance", model.meshes[instance.mesh].name)}};
       const float* m = &instance.local[0][0];
-      if (instance.local != glm::mat4(1.0f)) extra["matrix"] = std::vector<float>(m, m + 16);
+      if (!skinned && instance.local != glm::mat4(1.0f)) extra["matrix"] = std::vector<float>(m, m + 16);
       doc["nodes"].push_back(extra);
       const size_t index = doc["nodes"].size() - 1;
-      if (instance.joint >= 0) doc["nodes"][instance.joint]["children"].push_back(index);
+      if (instance.joint >= 0 && !skinned) doc["nodes"][instance.joint]["children"].push_back(index);
       else doc["scenes"][0]["nodes"].push_back(index);
       node = &doc["nodes"][index];
     }
     (*node)["mesh"] = instance.mesh;
-    if (instance.skin >= 0 && size_t(instance.skin) < model.skins.size()) (*node)["skin"] = instance.skin;
+    if (skinned) (*node)["skin"] = instance.skin;
   }
   return {};
 }
@@ -255,16 +309,17 @@ Status save_gltf_animation(const std::string& path, const Skeleton& skeleton, co
   if (skeleton.size() == 0) return make_error("{}: the skeleton has no joints", path);
   for (const auto& motion : motions)
     if (auto s = motion.validate(skeleton); !s) return make_error("{}: {}", path, s.message());
+  if (mesh_model && mesh_model->skeleton.size() != skeleton.size())
+    return make_error("{}: the mesh model has {} joints, the skeleton {}", path, mesh_model->skeleton.size(),
+                      skeleton.size());
   json doc = {{"asset", {{"version", "2.0"}, {"generator", "deixis"}}}};
   write_nodes(skeleton, doc);
+  const Placement placement = place_instances(skeleton, mesh_model);
   Writer w;
-  for (const auto& motion : motions) write_animation(skeleton, motion, w, doc);
-  if (mesh_model) {
-    if (mesh_model->skeleton.size() != skeleton.size())
-      return make_error("{}: the mesh model has {} joints, the skeleton {}", path, mesh_model->skeleton.size(),
-                        skeleton.size());
-    if (auto s = write_meshes(*mesh_model, skeleton.size(), w, doc); !s) return make_error("{}: {}", path, s.message());
-  }
+  for (const auto& motion : motions) write_animation(skeleton, motion, placement.holds_skinned_mesh, w, doc);
+  if (mesh_model)
+    if (auto s = write_meshes(*mesh_model, skeleton.size(), placement, w, doc); !s)
+      return make_error("{}: {}", path, s.message());
   if (!w.views.empty()) doc["bufferViews"] = w.views;
   if (!w.accessors.empty()) doc["accessors"] = w.accessors;
   return write_file(path, std::move(doc), w.bin);

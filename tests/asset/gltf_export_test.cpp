@@ -119,6 +119,19 @@ TEST(GltfExport, BandaiBvhRoundTrips) {
   expect_same_motion(bvh->skeleton, bvh->motion, back->skeleton, back->animations[0]);
 }
 
+// The first `n` joints of a skeleton and of its motion: an export adds a root node after the
+// original joints for each skinned mesh that cannot stay on its node (docs/assets.md).
+void keep_first_joints(Skeleton& skeleton, Motion& motion, size_t n) {
+  Motion kept = motion;
+  kept.resize(motion.frame_count(), n);
+  for (size_t f = 0; f < motion.frame_count(); ++f)
+    std::copy_n(motion.frame_rotations(f).begin(), n, kept.frame_rotations(f).begin());
+  motion = std::move(kept);
+  skeleton.joint_names.resize(n);
+  skeleton.parents.resize(n);
+  skeleton.rest_local.resize(n);
+}
+
 TEST(GltfExport, RobotExpressiveWithMeshesRoundTrips) {
   const std::string path = test::shared_data("characters/RobotExpressive.glb");
   if (!fs::exists(path)) GTEST_SKIP() << "absent: " << path;
@@ -135,9 +148,15 @@ TEST(GltfExport, RobotExpressiveWithMeshesRoundTrips) {
     EXPECT_EQ(back->skins[s].inverse_bind, model->skins[s].inverse_bind);
   }
   EXPECT_EQ(back->instances.size(), model->instances.size());
+  // Its 4 skinned meshes hang below animated nodes: each moves to a new root node.
+  EXPECT_EQ(back->skeleton.size(), model->skeleton.size() + 4);
   ASSERT_EQ(back->animations.size(), model->animations.size());
-  for (size_t a = 0; a < model->animations.size(); ++a)
-    expect_same_motion(model->skeleton, model->animations[a], back->skeleton, back->animations[a]);
+  for (size_t a = 0; a < model->animations.size(); ++a) {
+    Skeleton skeleton = back->skeleton;
+    Motion motion = back->animations[a];
+    keep_first_joints(skeleton, motion, model->skeleton.size());
+    expect_same_motion(model->skeleton, model->animations[a], skeleton, motion);
+  }
   for (size_t m = 0; m < model->meshes.size(); ++m)
     for (size_t p = 0; p < model->meshes[m].primitives.size(); ++p) {
       EXPECT_EQ(back->meshes[m].primitives[p].positions, model->meshes[m].primitives[p].positions);

@@ -19,6 +19,9 @@ double fixed(float v, double scale = 1e6) { return std::round(static_cast<double
 
 json vec(glm::vec3 v) { return json::array({fixed(v.x), fixed(v.y), fixed(v.z)}); }
 json vec(glm::vec4 v) { return json::array({fixed(v.x), fixed(v.y), fixed(v.z), fixed(v.w)}); }
+// Exactly the stored floats: accessor bounds must equal the data's (glTF 2.0, accessor.min/max),
+// which a decimal rounding of them would not be.
+json exact(glm::vec3 v) { return json::array({double(v.x), double(v.y), double(v.z)}); }
 
 constexpr int kFloat = 5126, kUnsignedShort = 5123, kUnsignedInt = 5125;
 constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
@@ -86,8 +89,8 @@ void write_mesh(GlbBuilder& g, TrainerStats* stats) {
     glm::vec3 lo(1e30f), hi(-1e30f);
     for (const auto& v : p.positions) { lo = glm::min(lo, v); hi = glm::max(hi, v); }
     const int pos = g.accessor(g.view(p.positions.data(), n * 12, kArrayBuffer), kFloat, n, "VEC3");
-    g.doc["accessors"][pos]["min"] = vec(lo);
-    g.doc["accessors"][pos]["max"] = vec(hi);
+    g.doc["accessors"][pos]["min"] = exact(lo);
+    g.doc["accessors"][pos]["max"] = exact(hi);
     const int nrm = g.accessor(g.view(p.normals.data(), n * 12, kArrayBuffer), kFloat, n, "VEC3");
     const int jnt = g.accessor(g.view(p.joints.data(), n * 8, kArrayBuffer), kUnsignedShort, n, "VEC4");
     const int wgt = g.accessor(g.view(p.weights.data(), n * 16, kArrayBuffer), kFloat, n, "VEC4");

@@ -494,7 +494,8 @@ void add_leg(Builder& out, const std::string& side, float sx) {
 
 // ---- Output ------------------------------------------------------------------------------
 
-// Four largest influences, normalised and quantised to 1/1024 so the file is stable.
+// Four largest influences, normalised and quantised to 1/1024 so the file is stable. A slot whose
+// weight rounds to zero names joint 0 (glTF: unused joint slots have index 0 and weight 0).
 void finish_weights(const Influence& in, glm::u16vec4& joints, glm::vec4& weights) {
   auto items = in.items;
   std::stable_sort(items.begin(), items.end(), [](auto& a, auto& b) { return a.second > b.second; });
@@ -510,7 +511,10 @@ void finish_weights(const Influence& in, glm::u16vec4& joints, glm::vec4& weight
     joints[i] = static_cast<uint16_t>(items[i].first);
   }
   q[0] += 1024 - total;  // rounding remainder on the largest
-  for (int i = 0; i < 4; ++i) weights[i] = q[i] / 1024.0f;
+  for (int i = 0; i < 4; ++i) {
+    weights[i] = q[i] / 1024.0f;
+    if (q[i] == 0) joints[i] = 0;
+  }
 }
 
 float quantise(float v, float step) { return std::round(v / step) * step; }
