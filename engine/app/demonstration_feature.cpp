@@ -139,15 +139,15 @@ void DemonstrationFeature::send_feedback() {
   if (!feedback_.enabled || remote_ < 0) return;
   if (shown_ != session_->state()) {
     shown_ = session_->state();
-    const CommandReply reply = devices_->command(remote_, "leds", leds_for(*shown_));
-    feedback_log_.push_back(fmt::format("leds {}", leds_for(*shown_)));
-    (void)reply;  // a device without LEDs answers "not supported": feedback is best effort
+    log_feedback("leds", leds_for(*shown_));
   }
-  if (changed && feedback_.rumble_s > 0) {
-    const std::string seconds = fmt::format("{}", feedback_.rumble_s);
-    (void)devices_->command(remote_, "rumble", seconds);
-    feedback_log_.push_back("rumble " + seconds);
-  }
+  if (changed && feedback_.rumble_s > 0) log_feedback("rumble", fmt::format("{}", feedback_.rumble_s));
+}
+
+// Feedback is best effort: a device without LEDs answers "not supported", which is logged.
+void DemonstrationFeature::log_feedback(const char* command, const std::string& args) {
+  const CommandReply reply = devices_->command(remote_, command, args);
+  feedback_log_.push_back(fmt::format("{} {}{}", command, args, reply.ok() ? "" : " (" + reply.reply + ")"));
 }
 
 void DemonstrationFeature::capture(ecs::World& world, const ecs::Tick& tick) {

@@ -61,6 +61,7 @@ class DemonstrationFeature {
   void run_commands(ecs::World& world, const ecs::Tick& tick);
   void capture(ecs::World& world, const ecs::Tick& tick);
   void send_feedback();
+  void log_feedback(const char* command, const std::string& args);
   void handle_keys();
 
   DeviceManager* devices_;

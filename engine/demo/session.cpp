@@ -133,6 +133,7 @@ Result<std::unique_ptr<DemonstrationSession>> DemonstrationSession::open(const S
     if (*stored) segmentation = **stored;
   }
   session->segmenter_ = std::make_unique<StreamSegmenter>(*session->skeleton_, session->rig_, segmentation);
+  session->recording_ = options.record_at_start;
   session->message_ = session->info_ ? fmt::format("cluster '{}': {} examples", session->cluster_,
                                                    session->info_->examples.size())
                                      : fmt::format("cluster '{}' is new: demonstrate, then create", session->cluster_);

@@ -90,6 +90,7 @@ struct SessionOptions {
   // otherwise the cluster's stored ones, or the defaults.
   std::optional<SegmentationOptions> segmentation;
   double delete_confirm_s = 3.0;         // the second Minus must come within this time
+  bool record_at_start = false;          // recording from the first sample (headless --auto)
 };
 
 class DemonstrationSession {

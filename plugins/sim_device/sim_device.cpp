@@ -9,7 +9,9 @@
 //
 // ABI 2: every sample carries its frame number as `sequence`, a device clock in
 // `device_time_ns` (frame time plus a fixed offset, as a sensor's own counter would), quality 1.
-// Commands: "tare" (the current orientations become identity), "set_rate" "HZ"; others give
+// Commands: "tare" (the current orientations become identity), "set_rate" "HZ", and the Wii
+// remote's feedback "leds" "1 0 0 1" and "rumble" "SECONDS" (the scripted buttons stand in for
+// a remote: both are checked and acknowledged, nothing lights up); others give
 // DX_NOT_SUPPORTED. The config keys are in kKeys below (also listed by `deixis devices`):
 //   rate=120 seed=1 clock=monotonic|virtual frames=1 fail_after=N imu=0 nunchuk_after=N
 //   present_file=PATH (the "hardware" is plugged in while PATH exists: open fails without it,
@@ -22,7 +24,8 @@
 // T-pose (tpose_s), the optional extra poses (poses=tpose,arms_down), then plays the motion
 // (holding its last frame, or loop=1), with noise_deg, bias_deg_per_s, mount_deg, heading_deg
 // and latency_ms. The glove follows the motion's right-hand finger joints when it has them.
-// buttons=t:code,... replaces the once-a-second button with scripted presses (each released
+// buttons=t:code,... replaces the once-a-second button with scripted presses (codes by number or
+// a remote button's name, "1.5:a"; buttons=none: no presses; each released
 // 0.1 s later).
 //
 // Like the serial drivers it stands in for, a device goes reset -> sync -> streaming: the first
@@ -156,9 +159,24 @@ bool sim_key(const char* key, const std::string& value, Config& config) {
   return true;
 }
 
-// "t:code,t:code": button presses at t seconds of stream time.
+// The Wii remote's buttons by name, with the wiimote plugin's codes (wiiuse's masks), so a
+// scripted session reads "1.0:a,6.5:plus".
+constexpr std::pair<const char*, uint32_t> kRemoteButtons[] = {
+    {"two", 0x0001},  {"one", 0x0002},  {"b", 0x0004},     {"a", 0x0008},    {"minus", 0x0010}, {"home", 0x0080},
+    {"left", 0x0100}, {"right", 0x0200}, {"down", 0x0400}, {"up", 0x0800},   {"plus", 0x1000}};
+
+bool parse_button_code(const std::string& text, uint64_t& code) {
+  for (const auto& [name, value] : kRemoteButtons)
+    if (text == name) return code = value, true;
+  return parse_integer(text, 0, 4294967295.0, code);
+}
+
+// "t:code,t:code" (a code is a number or a remote button's name): button presses at t seconds
+// of stream time; "none": no button events at all.
 bool parse_buttons(const std::string& text, Config& config) {
   config.buttons.clear();
+  config.scripted_buttons = true;
+  if (text == "none") return true;
   size_t pos = 0;
   while (pos <= text.size()) {
     const size_t end = std::min(text.find(',', pos), text.size());
@@ -167,13 +185,12 @@ bool parse_buttons(const std::string& text, Config& config) {
     double t = 0;
     uint64_t code = 0;
     if (colon == std::string::npos || !parse_number(item.substr(0, colon), 0, 1e9, t) ||
-        !parse_integer(item.substr(colon + 1), 0, 4294967295.0, code)) {
+        !parse_button_code(item.substr(colon + 1), code)) {
       return false;
     }
     config.buttons.emplace_back(t, static_cast<uint32_t>(code));
     pos = end + 1;
   }
-  config.scripted_buttons = true;
   return !config.buttons.empty();
 }
 
@@ -269,8 +286,10 @@ const KeyDesc kKeys[] = {
      "expected 0 or 1",
      [](const std::string& v, Config& c) { return sim_key("loop", v, c); }},
     {{sizeof(dx_config_key), "buttons", "list", "", "scripted presses t:code,... (t in seconds of stream time; each "
-                                                   "released 0.1 s later) instead of code 1 once a second"},
-     "expected t:code,... with t >= 0 seconds and code an integer",
+                                                   "released 0.1 s later; code a number or a Wii remote button: a, b, "
+                                                   "plus, minus, home, one, two, up, down, left, right), or none, "
+                                                   "instead of code 1 once a second"},
+     "expected none or t:code,... with t >= 0 seconds and code an integer or a remote button's name",
      [](const std::string& v, Config& c) { return parse_buttons(v, c); }},
 };
 constexpr uint32_t kKeyCount = sizeof(kKeys) / sizeof(kKeys[0]);
@@ -708,6 +727,24 @@ bool set_rate(SimDevice& device, const char* args, std::string& reply) {
   return true;
 }
 
+// The scripted buttons stand in for the Wii remote, so its feedback commands are accepted
+// with the wiimote plugin's arguments: "leds 1 0 0 1" (four 0/1) and "rumble on|off|SECONDS".
+bool remote_feedback(const std::string& name, const std::string& args, std::string& reply) {
+  if (name == "leds") {
+    int v[4];
+    char tail = 0;
+    const bool ok = std::sscanf(args.c_str(), "%d %d %d %d %c", &v[0], &v[1], &v[2], &v[3], &tail) == 4 &&
+                    std::all_of(v, v + 4, [](int x) { return x == 0 || x == 1; });
+    reply = ok ? "leds " + args : "leds: expected four 0/1 values, got \"" + args + "\"";
+    return ok;
+  }
+  char* end = nullptr;
+  const double seconds = std::strtod(args.c_str(), &end);
+  const bool ok = args == "on" || args == "off" || (end != args.c_str() && *end == 0 && seconds >= 0 && seconds <= 10);
+  reply = ok ? "rumble " + args : "rumble: expected on, off or seconds 0..10, got \"" + args + "\"";
+  return ok;
+}
+
 dx_result sim_command(dx_device handle, const char* name, const char* args, char* reply, size_t capacity) {
   SimDevice* device = as_device(handle);
   if (device == nullptr || name == nullptr) return DX_INVALID_ARGUMENT;
@@ -722,7 +759,13 @@ dx_result sim_command(dx_device handle, const char* name, const char* args, char
     copy_text(reply, capacity, text);
     return ok ? DX_OK : DX_INVALID_ARGUMENT;
   }
-  copy_text(reply, capacity, std::string("command '") + name + "' not supported (sim_device knows tare, set_rate)");
+  if (std::strcmp(name, "leds") == 0 || std::strcmp(name, "rumble") == 0) {
+    const bool ok = remote_feedback(name, args ? args : "", text);
+    copy_text(reply, capacity, text);
+    return ok ? DX_OK : DX_INVALID_ARGUMENT;
+  }
+  copy_text(reply, capacity,
+            std::string("command '") + name + "' not supported (sim_device knows tare, set_rate, leds, rumble)");
   return DX_NOT_SUPPORTED;
 }
 

@@ -56,6 +56,7 @@ struct DemonstrateJob {
   std::string segmentation;
   std::string clock = "real";
   std::string target;
+  std::string commands;
   double seconds = 60;
   double calibrate_at = 0.5;
   double countdown = -1;
@@ -67,8 +68,30 @@ struct DemonstrateJob {
     std::vector<DeviceSpec> devices;
     demo::SessionOptions session;
     std::optional<glm::vec3> target;
+    std::vector<std::pair<double, demo::Command>> commands;  // scripted, by stream time
     bool virtual_time = false;
   };
+
+  // "t:name,t:name" (names as in docs/demonstration.md: create, refine, undo, ...).
+  static Result<std::vector<std::pair<double, demo::Command>>> parse_commands(const std::string& text) {
+    std::vector<std::pair<double, demo::Command>> out;
+    size_t pos = 0;
+    while (!text.empty() && pos <= text.size()) {
+      const size_t end = std::min(text.find(',', pos), text.size());
+      const std::string item = text.substr(pos, end - pos);
+      const size_t colon = item.find(':');
+      char* stop = nullptr;
+      const double t = colon == std::string::npos ? -1 : std::strtod(item.c_str(), &stop);
+      const auto command = colon == std::string::npos ? std::nullopt : demo::parse_command(item.substr(colon + 1));
+      if (!(t >= 0) || stop != item.c_str() + colon || !command)
+        return make_error("--commands '{}': expected t:command with t >= 0 seconds and a command of "
+                          "docs/demonstration.md (create, refine, replace, delete, discard, undo, ...)", item);
+      out.emplace_back(t, *command);
+      pos = end + 1;
+    }
+    std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    return out;
+  }
 
   Result<Parsed> parse() const {
     Parsed p;
@@ -87,11 +110,15 @@ struct DemonstrateJob {
     p.session.db_path = db;
     p.session.cluster = cluster;
     p.session.auto_action = *action;
+    p.session.record_at_start = *action != demo::AutoAction::None;
     if (!segmentation.empty()) {
       auto options = demo::parse_segmentation(segmentation);
       if (!options) return make_error("--segmentation: {}", options.error().message);
       p.session.segmentation = *options;
     }
+    auto scripted = parse_commands(commands);
+    if (!scripted) return scripted.error();
+    p.commands = std::move(*scripted);
     if (!target.empty()) {
       auto v = parse_vec3(target, "--target");
       if (!v) return v.error();
@@ -153,6 +180,7 @@ struct DemonstrateJob {
     auto world = make_world(*parsed, manager, *skeleton);
     if (!world) return fail(world.error().message);
     DemonstrationFeature feature(**world, manager, std::move(*session));
+    add_scripted_commands(**world, feature, parsed->commands);
     const uint64_t open_ns = parsed->virtual_time ? 0 : now_ns();
     for (const DeviceSpec& spec : parsed->devices) manager.open(spec, open_ns);
     run_loop(**world, feature, parsed->virtual_time);
@@ -205,6 +233,18 @@ struct DemonstrateJob {
     world->add_system(ecs::Phase::Animate, "vest_calibrate", runtime::vest_calibrate);
     world->add_system(ecs::Phase::Animate, "device_drive", runtime::device_drive);
     return world;
+  }
+
+  // Scripted commands are queued at the first input step at or after their time (before the
+  // demonstration's own input system runs them, as a key press would be).
+  static void add_scripted_commands(ecs::World& world, DemonstrationFeature& feature,
+                                    std::vector<std::pair<double, demo::Command>> commands) {
+    auto pending = std::make_shared<std::vector<std::pair<double, demo::Command>>>(std::move(commands));
+    world.add_system(ecs::Phase::Input, "scripted_commands", [&feature, pending](ecs::World&, const ecs::Tick& tick) {
+      size_t done = 0;
+      while (done < pending->size() && (*pending)[done].first <= tick.time) feature.queue((*pending)[done++].second);
+      pending->erase(pending->begin(), pending->begin() + long(done));
+    });
   }
 
   // Frames of 0.1 s of stream time: as fast as possible in virtual time, else paced by the
@@ -276,6 +316,8 @@ void setup(CLI::App& root, AppContext& context) {
       ->capture_default_str();
   c->add_option("--input-hz", job->input_hz, "Fixed steps per second")->capture_default_str();
   c->add_option("--stall-timeout", job->stall_s, "Seconds without a sample before a device is stalled")->capture_default_str();
+  c->add_option("--commands", job->commands, "Scripted commands \"t:name,...\" at stream seconds (create, refine, "
+                                             "replace, delete, discard, undo, toggle_recording, ...; as keys would)");
   c->add_option("--target", job->target, "X,Y,Z (the character's model space): synthesize towards it before and after");
   c->add_flag("--json", job->json, "Print the segments and the result as JSON");
   c->callback([job, &context] { context.exit_code = job->Run(context); });
