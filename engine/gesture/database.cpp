@@ -3,74 +3,17 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
-#include <optional>
 
 #include <nlohmann/json.hpp>
 
+#include "database_impl.hpp"
 #include "deixis/gesture/time_warp.hpp"
-#include "sqlite.hpp"
 
 namespace dx {
 
 namespace {
 
 static_assert(sizeof(glm::vec3) == 12 && sizeof(glm::quat) == 16, "BLOBs are packed float32");
-
-// Schema version 1. docs/gestures.md describes every column.
-constexpr const char* kSchema = R"sql(
-CREATE TABLE skeletons (
-  id INTEGER PRIMARY KEY,
-  name TEXT NOT NULL,
-  joint_count INTEGER NOT NULL,
-  joint_names TEXT NOT NULL,
-  parents BLOB NOT NULL,
-  rest BLOB NOT NULL
-);
-CREATE TABLE clusters (
-  id INTEGER PRIMARY KEY,
-  name TEXT NOT NULL UNIQUE,
-  gesture TEXT NOT NULL,
-  arm TEXT NOT NULL CHECK (arm IN ('right', 'left')),
-  skeleton_id INTEGER NOT NULL REFERENCES skeletons(id),
-  frame_rate REAL NOT NULL,
-  frame_count INTEGER NOT NULL,
-  stroke_frame INTEGER NOT NULL,
-  pointing TEXT NOT NULL
-);
-CREATE TABLE examples (
-  id INTEGER PRIMARY KEY,
-  cluster_id INTEGER NOT NULL REFERENCES clusters(id),
-  name TEXT NOT NULL,
-  skeleton_id INTEGER NOT NULL REFERENCES skeletons(id),
-  frame_rate REAL NOT NULL,
-  frame_count INTEGER NOT NULL,
-  joint_count INTEGER NOT NULL,
-  root_translations BLOB NOT NULL,
-  rotations BLOB NOT NULL,
-  stroke_time_s REAL NOT NULL,
-  wrist_x REAL NOT NULL, wrist_y REAL NOT NULL, wrist_z REAL NOT NULL,
-  wrist_qx REAL NOT NULL, wrist_qy REAL NOT NULL, wrist_qz REAL NOT NULL, wrist_qw REAL NOT NULL,
-  tip_x REAL NOT NULL, tip_y REAL NOT NULL, tip_z REAL NOT NULL,
-  dir_x REAL NOT NULL, dir_y REAL NOT NULL, dir_z REAL NOT NULL,
-  UNIQUE (cluster_id, name)
-);
-PRAGMA user_version = 1;
-)sql";
-
-struct TableColumns {
-  const char* table;
-  std::vector<const char*> columns;
-};
-const std::vector<TableColumns>& required_columns() {
-  static const std::vector<TableColumns> tables = {
-      {"skeletons", {"id", "name", "joint_count", "joint_names", "parents", "rest"}},
-      {"clusters", {"id", "name", "gesture", "arm", "skeleton_id", "frame_rate", "frame_count", "stroke_frame", "pointing"}},
-      {"examples", {"id", "cluster_id", "name", "skeleton_id", "frame_rate", "frame_count", "joint_count",
-                    "root_translations", "rotations", "stroke_time_s", "wrist_x", "wrist_y", "wrist_z", "wrist_qx",
-                    "wrist_qy", "wrist_qz", "wrist_qw", "tip_x", "tip_y", "tip_z", "dir_x", "dir_y", "dir_z"}},
-  };
-  return tables;
-}
 
 template <class T>
 std::vector<T> from_blob(std::span<const uint8_t> blob) {
@@ -79,93 +22,36 @@ std::vector<T> from_blob(std::span<const uint8_t> blob) {
   return out;
 }
 
-std::string pointing_to_json(const PointingOptions& p) {
-  nlohmann::ordered_json j;
-  j["hand_axis"] = {p.hand_axis.x, p.hand_axis.y, p.hand_axis.z};
-  j["hand_tip_offset"] = p.hand_tip_offset;
-  j["distal_extension"] = p.distal_extension;
-  j["use_fingers"] = p.use_fingers;
-  return j.dump();
-}
-
-std::optional<PointingOptions> pointing_from_json(const std::string& text) {
-  const auto j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return std::nullopt;
-  PointingOptions p;
-  try {
-    const auto& axis = j.at("hand_axis");
-    p.hand_axis = {axis.at(0).get<float>(), axis.at(1).get<float>(), axis.at(2).get<float>()};
-    p.hand_tip_offset = j.at("hand_tip_offset").get<float>();
-    p.distal_extension = j.at("distal_extension").get<float>();
-    p.use_fingers = j.at("use_fingers").get<bool>();
-  } catch (const nlohmann::json::exception&) {
-    return std::nullopt;
-  }
-  return p;
-}
-
-bool same_topology(const Skeleton& a, const Skeleton& b) {
-  return a.joint_names == b.joint_names && a.parents == b.parents;
-}
-
 }  // namespace
 
-struct GestureDatabase::Impl {
-  std::string path;
-  sql::Connection db;
+Error GestureDatabase::Impl::fail(std::string_view what) const { return make_error("{}: {}", path, what); }
 
-  Error fail(std::string_view what) const { return make_error("{}: {}", path, what); }
-  Error sql_fail(std::string_view during, const std::string& message) const {
-    return make_error("{}: {} failed ({})", path, during, message);
-  }
+Error GestureDatabase::Impl::sql_fail(std::string_view during, const std::string& message) const {
+  if (db.busy())
+    return make_error("{}: {} failed: the database is locked by another process (waited {:.1f} s); try again when it has finished",
+                      path, during, busy_timeout.count() / 1000.0);
+  if (db.error_code() == SQLITE_FULL || db.error_code() == SQLITE_IOERR)
+    return make_error("{}: {} failed ({}; the disk may be full or the file at its size limit); the file keeps its old content",
+                      path, during, message);
+  return make_error("{}: {} failed ({})", path, during, message);
+}
 
-  Status check_schema(bool writable);
-  Result<int64_t> store_skeleton(const Skeleton& skeleton, const std::string& name);
-  Result<Skeleton> read_skeleton(int64_t id) const;
-  Status update_timing(int64_t cluster_id);
-  Status remove_orphan_skeletons();
-};
+Status GestureDatabase::Impl::begin_write(sql::Transaction& transaction) const {
+  if (auto s = transaction.begin(); !s) return sql_fail("starting a write", s.message());
+  return {};
+}
 
-Status GestureDatabase::Impl::check_schema(bool writable) {
-  auto version_stmt = sql::Statement::prepare(db, "PRAGMA user_version");
-  if (!version_stmt) return fail(fmt::format("not a gesture database ({})", version_stmt.error().message));
-  auto row = version_stmt->step();
-  if (!row) return fail(fmt::format("not a gesture database ({})", row.error().message));
-  const int64_t version = version_stmt->integer(0);
+Status GestureDatabase::Impl::commit(sql::Transaction& transaction, std::string_view what) const {
+  if (auto s = transaction.commit(); !s) return sql_fail(what, s.message());
+  return {};
+}
 
-  auto tables_stmt = sql::Statement::prepare(db, "SELECT count(*) FROM sqlite_master");
-  if (!tables_stmt) return fail(fmt::format("not a gesture database ({})", tables_stmt.error().message));
-  if (auto r = tables_stmt->step(); !r) return fail(fmt::format("not a gesture database ({})", r.error().message));
-  const int64_t objects = tables_stmt->integer(0);
-
-  if (version > kGestureSchemaVersion)
-    return fail(fmt::format("gesture schema version {} is newer than this build supports ({}); update deixis",
-                            version, kGestureSchemaVersion));
-  if (version == 0) {
-    if (objects > 0) return fail("not a gesture database (it has other tables and no gesture schema version)");
-    if (!writable) return fail("empty database (no gesture schema); open it for writing to create one");
-    sql::Transaction transaction(db);
-    if (auto s = transaction.begin(); !s) return sql_fail("creating the schema", s.message());
-    if (auto s = db.exec(kSchema); !s) return sql_fail("creating the schema", s.message());
-    if (auto s = transaction.commit(); !s) return sql_fail("creating the schema", s.message());
-    return {};
-  }
-  if (version < 0) return fail(fmt::format("unknown gesture schema version {}", version));
-  for (const auto& table : required_columns()) {
-    auto info = sql::Statement::prepare(db, fmt::format("PRAGMA table_info({})", table.table));
-    if (!info) return fail(fmt::format("broken gesture database ({})", info.error().message));
-    std::vector<std::string> present;
-    for (;;) {
-      auto r = info->step();
-      if (!r) return fail(fmt::format("broken gesture database ({})", r.error().message));
-      if (!*r) break;
-      present.push_back(info->text(1));
-    }
-    if (present.empty()) return fail(fmt::format("broken gesture database: no table '{}'", table.table));
-    for (const char* column : table.columns)
-      if (std::find(present.begin(), present.end(), column) == present.end())
-        return fail(fmt::format("broken gesture database: table '{}' has no column '{}'", table.table, column));
-  }
+Status GestureDatabase::Impl::run(std::string_view during, std::string_view sql, std::initializer_list<int64_t> values) const {
+  auto stmt = sql::Statement::prepare(db, sql);
+  if (!stmt) return sql_fail(during, stmt.error().message);
+  int index = 1;
+  for (int64_t value : values) stmt->bind(index++, value);
+  if (auto s = stmt->run(); !s) return sql_fail(during, s.message());
   return {};
 }
 
@@ -274,6 +160,26 @@ GestureDatabase::~GestureDatabase() = default;
 
 const std::string& GestureDatabase::path() const { return impl_->path; }
 
+void GestureDatabase::set_busy_timeout(std::chrono::milliseconds timeout) {
+  impl_->busy_timeout = timeout;
+  sqlite3_busy_timeout(impl_->db.get(), int(timeout.count()));
+}
+
+namespace {
+
+// A writer killed mid-transaction leaves a hot journal (PATH-journal) that the next connection
+// rolls back, which a read-only connection may not do: a short read-write connection does it.
+Status roll_back_unfinished_write(const std::string& path) {
+  sqlite3* raw = nullptr;
+  const int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READWRITE, nullptr);
+  sql::Connection db(raw);
+  if (rc != SQLITE_OK) return Error{db.last_error()};
+  sqlite3_busy_timeout(raw, int(kGestureDbBusyTimeout.count()));
+  return db.exec("SELECT count(*) FROM sqlite_master");
+}
+
+}  // namespace
+
 Result<GestureDatabase> GestureDatabase::open(const std::string& path, DbOpenMode mode) {
   namespace fs = std::filesystem;
   std::error_code error;
@@ -282,18 +188,27 @@ Result<GestureDatabase> GestureDatabase::open(const std::string& path, DbOpenMod
   if (exists && fs::is_directory(path, error)) return make_error("{}: is a directory, not a gesture database", path);
   int flags = mode == DbOpenMode::kReadOnly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
   if (mode == DbOpenMode::kCreate) flags |= SQLITE_OPEN_CREATE;
-  sqlite3* raw = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
-  auto impl = std::make_unique<Impl>();
-  impl->path = path;
-  impl->db = sql::Connection(raw);
-  if (rc != SQLITE_OK) return impl->fail(fmt::format("cannot open ({})", impl->db.last_error()));
-  sqlite3_busy_timeout(raw, 5000);
-  sqlite3_extended_result_codes(raw, 1);
-  if (auto s = impl->db.exec("PRAGMA foreign_keys = ON"); !s)
-    return impl->fail(fmt::format("not a gesture database ({})", s.message()));
-  if (auto s = impl->check_schema(mode != DbOpenMode::kReadOnly); !s) return s.error();
-  return GestureDatabase(std::move(impl));
+  for (int attempt = 0;; ++attempt) {
+    sqlite3* raw = nullptr;
+    const int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
+    auto impl = std::make_unique<Impl>();
+    impl->path = path;
+    impl->db = sql::Connection(raw);
+    if (rc != SQLITE_OK) return impl->fail(fmt::format("cannot open ({})", impl->db.last_error()));
+    sqlite3_busy_timeout(raw, int(impl->busy_timeout.count()));
+    sqlite3_extended_result_codes(raw, 1);
+    Status status = impl->db.exec("PRAGMA foreign_keys = ON");
+    if (!status) return impl->fail(fmt::format("not a gesture database ({})", status.message()));
+    status = impl->check_schema(mode != DbOpenMode::kReadOnly);
+    if (status) return GestureDatabase(std::move(impl));
+    const bool unfinished_write = mode == DbOpenMode::kReadOnly && impl->db.error_code() == SQLITE_READONLY &&
+                                  fs::exists(path + "-journal", error);
+    if (!unfinished_write || attempt > 0) return status.error();
+    if (auto s = roll_back_unfinished_write(path); !s)
+      return make_error("{}: a process died while writing it and its unfinished change cannot be rolled back ({}); "
+                        "open it for writing once",
+                        path, s.message());
+  }
 }
 
 Result<std::vector<ClusterInfo>> GestureDatabase::list_clusters() const {
@@ -303,9 +218,7 @@ Result<std::vector<ClusterInfo>> GestureDatabase::list_clusters() const {
       "c.pointing FROM clusters c JOIN skeletons s ON s.id = c.skeleton_id ORDER BY c.name");
   if (!clusters) return impl_->sql_fail("listing clusters", clusters.error().message);
   auto examples = sql::Statement::prepare(
-      impl_->db,
-      "SELECT name, stroke_time_s, frame_count, frame_rate, wrist_x, wrist_y, wrist_z, wrist_qx, wrist_qy, wrist_qz, "
-      "wrist_qw, tip_x, tip_y, tip_z, dir_x, dir_y, dir_z FROM examples WHERE cluster_id = ?1 ORDER BY id");
+      impl_->db, fmt::format("SELECT {} FROM examples WHERE cluster_id = ?1 ORDER BY id", example_info_columns(impl_->version)));
   if (!examples) return impl_->sql_fail("listing examples", examples.error().message);
   std::vector<ClusterInfo> result;
   for (;;) {
@@ -334,17 +247,7 @@ Result<std::vector<ClusterInfo>> GestureDatabase::list_clusters() const {
       auto e = examples->step();
       if (!e) return impl_->sql_fail("listing examples", e.error().message);
       if (!*e) break;
-      ExampleInfo example;
-      example.name = examples->text(0);
-      example.stroke_time_s = examples->real(1);
-      example.frame_count = size_t(examples->integer(2));
-      example.frame_rate = float(examples->real(3));
-      example.duration_s = example.frame_count > 1 ? (example.frame_count - 1) / double(example.frame_rate) : 0.0;
-      auto f = [&](int c) { return float(examples->real(c)); };
-      example.stroke.wrist_position = {f(4), f(5), f(6)};
-      example.stroke.wrist_rotation = glm::quat(f(10), f(7), f(8), f(9));
-      example.stroke.fingertip = {f(11), f(12), f(13)};
-      example.stroke.direction = {f(14), f(15), f(16)};
+      ExampleInfo example = read_example_info(*examples, 0);
       info.examples.push_back(std::move(example));
     }
     result.push_back(std::move(info));
@@ -353,6 +256,9 @@ Result<std::vector<ClusterInfo>> GestureDatabase::list_clusters() const {
 }
 
 Result<GestureCluster> GestureDatabase::load_cluster(std::string_view name) const {
+  // One snapshot: another process's change between the reads below cannot mix two states.
+  sql::Transaction snapshot(impl_->db);
+  if (auto s = snapshot.begin_read(); !s) return impl_->sql_fail("starting a read", s.message());
   auto clusters = list_clusters();
   if (!clusters) return clusters.error();
   const ClusterInfo* info = nullptr;
@@ -395,19 +301,11 @@ Result<GestureCluster> GestureDatabase::load_cluster(std::string_view name) cons
       skeletons.emplace(skeleton_id, std::move(*s));
     }
     example.skeleton = skeletons.at(skeleton_id);
-    Motion& motion = example.source;
-    motion.name = example.name;
-    motion.frame_rate = float(rows->real(2));
-    const size_t frames = size_t(rows->integer(3)), joints = size_t(rows->integer(4));
-    const auto translations = rows->blob(5);
-    const auto rotations = rows->blob(6);
-    if (translations.size() != frames * sizeof(glm::vec3) || rotations.size() != frames * joints * sizeof(glm::quat))
-      return impl_->fail(fmt::format("broken gesture database: example '{}': motion BLOBs do not match {} frames of {} joints",
-                                     example.name, frames, joints));
-    motion.joint_count = joints;
-    motion.root_translations = from_blob<glm::vec3>(translations);
-    motion.rotations = from_blob<glm::quat>(rotations);
-    if (auto s = motion.validate(example.skeleton); !s)
+    auto motion = impl_->decode_motion(example.name, float(rows->real(2)), size_t(rows->integer(3)),
+                                       size_t(rows->integer(4)), rows->blob(5), rows->blob(6));
+    if (!motion) return motion.error();
+    example.source = std::move(*motion);
+    if (auto s = example.source.validate(example.skeleton); !s)
       return impl_->fail(fmt::format("broken gesture database: {}", s.message()));
     const ExampleInfo& meta = info->examples.at(index);
     example.source_stroke_time_s = meta.stroke_time_s;
@@ -420,144 +318,84 @@ Result<GestureCluster> GestureDatabase::load_cluster(std::string_view name) cons
 
 Result<ExampleInfo> GestureDatabase::add_example(const ExampleInput& input) {
   const std::string label = fmt::format("example '{}'", input.name);
-  if (!input.skeleton || !input.motion) return impl_->fail(fmt::format("{}: no skeleton or motion", label));
-  if (input.cluster.empty()) return impl_->fail(fmt::format("{}: empty cluster name", label));
-  if (input.name.empty()) return impl_->fail("example with an empty name");
-  if (auto s = input.skeleton->validate(); !s) return impl_->fail(fmt::format("{}: {}", label, s.message()));
-  if (auto s = input.motion->validate(*input.skeleton); !s) return impl_->fail(fmt::format("{}: {}", label, s.message()));
-
+  if (auto s = validate_input(input, label); !s) return impl_->fail(s.message());
   sql::Transaction transaction(impl_->db);
-  if (auto s = transaction.begin(); !s) return impl_->sql_fail("starting a write", s.message());
+  if (auto s = impl_->begin_write(transaction); !s) return s.error();
 
   // The cluster, when it exists: it fixes gesture, arm, skeleton topology and pointing options.
-  auto find = sql::Statement::prepare(impl_->db, "SELECT id, gesture, arm, skeleton_id, pointing FROM clusters WHERE name = ?1");
-  if (!find) return impl_->sql_fail("looking up the cluster", find.error().message);
-  find->bind(1, input.cluster);
-  auto found = find->step();
-  if (!found) return impl_->sql_fail("looking up the cluster", found.error().message);
-  std::optional<int64_t> cluster_id;
+  auto cluster = impl_->find_cluster(input.cluster);
+  if (!cluster) return cluster.error();
   PointingOptions pointing = input.pointing;
-  if (*found) {
-    cluster_id = find->integer(0);
-    if (find->text(1) != input.gesture)
-      return impl_->fail(fmt::format("{}: cluster '{}' holds '{}' gestures, not '{}'", label, input.cluster, find->text(1), input.gesture));
-    if (find->text(2) != arm_name(input.arm))
-      return impl_->fail(fmt::format("{}: cluster '{}' is for the {} arm, not the {}", label, input.cluster, find->text(2), arm_name(input.arm)));
-    auto reference = impl_->read_skeleton(find->integer(3));
-    if (!reference) return reference.error();
-    if (!same_topology(*reference, *input.skeleton))
-      return impl_->fail(fmt::format("{}: its skeleton ({} joints) does not match cluster '{}' ({} joints: names and parents must be equal)",
-                                     label, input.skeleton->size(), input.cluster, reference->size()));
-    auto stored = pointing_from_json(find->text(4));
-    if (!stored) return impl_->fail(fmt::format("broken gesture database: cluster '{}': bad pointing options", input.cluster));
-    pointing = *stored;
-    auto duplicate = sql::Statement::prepare(impl_->db, "SELECT 1 FROM examples WHERE cluster_id = ?1 AND name = ?2");
-    if (!duplicate) return impl_->sql_fail("looking up the example", duplicate.error().message);
-    duplicate->bind(1, *cluster_id).bind(2, input.name);
-    auto exists = duplicate->step();
-    if (!exists) return impl_->sql_fail("looking up the example", exists.error().message);
-    if (*exists) return impl_->fail(fmt::format("{}: cluster '{}' already has an example with this name", label, input.cluster));
+  if (*cluster) {
+    if (auto s = impl_->check_compatible(input, **cluster, label); !s) return s.error();
+    pointing = (*cluster)->pointing;
+    auto duplicate = impl_->find_example((*cluster)->id, input.name, /*with_motion=*/false);
+    if (!duplicate) return duplicate.error();
+    if (*duplicate) return impl_->fail(fmt::format("{}: cluster '{}' already has an example with this name", label, input.cluster));
   }
-
-  // Stroke detection and the metadata at the stroke, before anything is written.
-  auto rig = make_pointer_rig(*input.skeleton, input.arm, pointing);
-  if (!rig) return impl_->fail(fmt::format("{}: {}", label, rig.error().message));
-  auto stroke = detect_stroke(*input.skeleton, *input.motion, *rig, input.stroke);
-  if (!stroke) return impl_->fail(fmt::format("{} refused: {}", label, stroke.error().message));
-  ExampleInfo info;
-  info.name = input.name;
-  info.stroke_time_s = stroke->stroke_time_s;
-  info.frame_count = input.motion->frame_count();
-  info.frame_rate = input.motion->frame_rate;
-  info.duration_s = input.motion->duration();
-  info.stroke = pointing_at(*input.skeleton, *rig, *input.motion, stroke->stroke_time_s);
+  // The stroke and the metadata at it, before anything is written.
+  auto info = impl_->analyse(input, pointing, label);
+  if (!info) return info.error();
 
   auto skeleton_id = impl_->store_skeleton(*input.skeleton, input.skeleton_name.empty() ? input.name : input.skeleton_name);
   if (!skeleton_id) return skeleton_id.error();
-  if (!cluster_id) {
-    auto insert = sql::Statement::prepare(
-        impl_->db,
-        "INSERT INTO clusters (name, gesture, arm, skeleton_id, frame_rate, frame_count, stroke_frame, pointing) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, 0, 0, ?6)");
-    if (!insert) return impl_->sql_fail("storing the cluster", insert.error().message);
-    insert->bind(1, input.cluster).bind(2, input.gesture).bind(3, std::string_view(arm_name(input.arm)));
-    insert->bind(4, *skeleton_id).bind(5, double(input.motion->frame_rate)).bind(6, pointing_to_json(pointing));
-    if (auto s = insert->run(); !s) return impl_->sql_fail("storing the cluster", s.message());
-    cluster_id = sqlite3_last_insert_rowid(impl_->db.get());
-  }
-
-  auto insert = sql::Statement::prepare(
-      impl_->db,
-      "INSERT INTO examples (cluster_id, name, skeleton_id, frame_rate, frame_count, joint_count, root_translations, "
-      "rotations, stroke_time_s, wrist_x, wrist_y, wrist_z, wrist_qx, wrist_qy, wrist_qz, wrist_qw, tip_x, tip_y, "
-      "tip_z, dir_x, dir_y, dir_z) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, "
-      "?17, ?18, ?19, ?20, ?21, ?22)");
-  if (!insert) return impl_->sql_fail("storing the example", insert.error().message);
-  const Motion& motion = *input.motion;
-  insert->bind(1, *cluster_id).bind(2, input.name).bind(3, *skeleton_id).bind(4, double(motion.frame_rate));
-  insert->bind(5, int64_t(motion.frame_count())).bind(6, int64_t(motion.joint_count));
-  insert->bind_blob(7, motion.root_translations.data(), motion.root_translations.size() * sizeof(glm::vec3));
-  insert->bind_blob(8, motion.rotations.data(), motion.rotations.size() * sizeof(glm::quat));
-  insert->bind(9, info.stroke_time_s);
-  const PointingFrame& p = info.stroke;
-  const float meta[13] = {p.wrist_position.x, p.wrist_position.y, p.wrist_position.z, p.wrist_rotation.x,
-                          p.wrist_rotation.y, p.wrist_rotation.z, p.wrist_rotation.w, p.fingertip.x,
-                          p.fingertip.y,      p.fingertip.z,      p.direction.x,      p.direction.y,
-                          p.direction.z};
-  for (int i = 0; i < 13; ++i) insert->bind(10 + i, double(meta[i]));
-  if (auto s = insert->run(); !s) return impl_->sql_fail("storing the example", s.message());
-
+  const bool created = !*cluster;
+  Result<int64_t> cluster_id = created ? impl_->insert_cluster(input, *skeleton_id, pointing) : (*cluster)->id;
+  if (!cluster_id) return cluster_id.error();
+  auto journal_id = impl_->journal_record({"add", describe_change("add", input.name, input.cluster), *cluster_id, created, {}});
+  if (!journal_id) return journal_id.error();
+  auto example_id = impl_->insert_example(*cluster_id, *skeleton_id, *info, *input.motion);
+  if (!example_id) return example_id.error();
+  if (auto s = impl_->journal_created_example(*journal_id, *example_id); !s) return s.error();
   if (auto s = impl_->update_timing(*cluster_id); !s) return s.error();
-  if (auto s = transaction.commit(); !s) return impl_->sql_fail("committing the example", s.message());
+  if (auto s = impl_->commit(transaction, "committing the example"); !s) return s.error();
   return info;
 }
 
 Status GestureDatabase::remove_example(std::string_view cluster, std::string_view example) {
   sql::Transaction transaction(impl_->db);
-  if (auto s = transaction.begin(); !s) return impl_->sql_fail("starting a write", s.message());
-  auto find = sql::Statement::prepare(
-      impl_->db, "SELECT e.id, c.id FROM examples e JOIN clusters c ON c.id = e.cluster_id WHERE c.name = ?1 AND e.name = ?2");
-  if (!find) return impl_->sql_fail("looking up the example", find.error().message);
-  find->bind(1, cluster).bind(2, example);
-  auto row = find->step();
-  if (!row) return impl_->sql_fail("looking up the example", row.error().message);
-  if (!*row) return impl_->fail(fmt::format("cluster '{}' has no example '{}'", cluster, example));
-  const int64_t example_id = find->integer(0), cluster_id = find->integer(1);
-  auto erase = sql::Statement::prepare(impl_->db, "DELETE FROM examples WHERE id = ?1");
-  if (!erase) return impl_->sql_fail("removing the example", erase.error().message);
-  erase->bind(1, example_id);
-  if (auto s = erase->run(); !s) return impl_->sql_fail("removing the example", s.message());
+  if (auto s = impl_->begin_write(transaction); !s) return s;
+  auto row = impl_->require_cluster(cluster);
+  if (!row) return row.error();
+  auto found = impl_->find_example(row->id, example, /*with_motion=*/false);
+  if (!found) return found.error();
+  if (!*found) return impl_->fail(fmt::format("cluster '{}' has no example '{}'", cluster, example));
+  const int64_t example_id = (*found)->id, cluster_id = row->id;
+  auto journal = impl_->journal_record({"remove", describe_change("remove", example, cluster), cluster_id, false, {example_id}});
+  if (!journal) return journal.error();
+  if (auto s = impl_->run("removing the example", "DELETE FROM examples WHERE id = ?1", {example_id}); !s) return s;
   // A cluster without examples has no timing: it goes with its last example.
-  auto drop = sql::Statement::prepare(
-      impl_->db, "DELETE FROM clusters WHERE id = ?1 AND NOT EXISTS (SELECT 1 FROM examples WHERE cluster_id = ?1)");
-  if (!drop) return impl_->sql_fail("removing the cluster", drop.error().message);
-  drop->bind(1, cluster_id);
-  if (auto s = drop->run(); !s) return impl_->sql_fail("removing the cluster", s.message());
+  if (auto s = impl_->run("removing the cluster",
+                          "DELETE FROM clusters WHERE id = ?1 AND NOT EXISTS (SELECT 1 FROM examples WHERE cluster_id = ?1)",
+                          {cluster_id});
+      !s)
+    return s;
   if (auto s = impl_->update_timing(cluster_id); !s) return s;
   if (auto s = impl_->remove_orphan_skeletons(); !s) return s;
-  if (auto s = transaction.commit(); !s) return impl_->sql_fail("committing the removal", s.message());
-  return {};
+  return impl_->commit(transaction, "committing the removal");
 }
 
 Status GestureDatabase::remove_cluster(std::string_view cluster) {
   sql::Transaction transaction(impl_->db);
-  if (auto s = transaction.begin(); !s) return impl_->sql_fail("starting a write", s.message());
-  auto find = sql::Statement::prepare(impl_->db, "SELECT id FROM clusters WHERE name = ?1");
-  if (!find) return impl_->sql_fail("looking up the cluster", find.error().message);
-  find->bind(1, cluster);
-  auto row = find->step();
-  if (!row) return impl_->sql_fail("looking up the cluster", row.error().message);
-  if (!*row) return impl_->fail(fmt::format("no cluster '{}'", cluster));
-  const int64_t id = find->integer(0);
-  for (const char* sql_text : {"DELETE FROM examples WHERE cluster_id = ?1", "DELETE FROM clusters WHERE id = ?1"}) {
-    auto erase = sql::Statement::prepare(impl_->db, sql_text);
-    if (!erase) return impl_->sql_fail("removing the cluster", erase.error().message);
-    erase->bind(1, id);
-    if (auto s = erase->run(); !s) return impl_->sql_fail("removing the cluster", s.message());
+  if (auto s = impl_->begin_write(transaction); !s) return s;
+  auto row = impl_->require_cluster(cluster);
+  if (!row) return row.error();
+  const int64_t id = row->id;
+  auto examples = sql::Statement::prepare(impl_->db, "SELECT id FROM examples WHERE cluster_id = ?1 ORDER BY id");
+  if (!examples) return impl_->sql_fail("looking up the examples", examples.error().message);
+  examples->bind(1, id);
+  JournalChange change{"remove_cluster", fmt::format("remove of cluster '{}'", cluster), id, false, {}};
+  for (;;) {
+    auto next = examples->step();
+    if (!next) return impl_->sql_fail("looking up the examples", next.error().message);
+    if (!*next) break;
+    change.example_ids.push_back(examples->integer(0));
   }
+  if (auto journal = impl_->journal_record(change); !journal) return journal.error();
+  for (const char* sql_text : {"DELETE FROM examples WHERE cluster_id = ?1", "DELETE FROM clusters WHERE id = ?1"})
+    if (auto s = impl_->run("removing the cluster", sql_text, {id}); !s) return s;
   if (auto s = impl_->remove_orphan_skeletons(); !s) return s;
-  if (auto s = transaction.commit(); !s) return impl_->sql_fail("committing the removal", s.message());
-  return {};
+  return impl_->commit(transaction, "committing the removal");
 }
 
 Status GestureDatabase::vacuum() {

@@ -84,6 +84,12 @@ Status Transaction::begin() {
   return {};
 }
 
+Status Transaction::begin_read() {
+  if (auto status = db_.exec("BEGIN DEFERRED"); !status) return status;
+  open_ = true;
+  return {};
+}
+
 Status Transaction::commit() {
   if (auto status = db_.exec("COMMIT"); !status) return status;
   open_ = false;

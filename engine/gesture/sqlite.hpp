@@ -22,6 +22,10 @@ class Connection {
   ~Connection();
   sqlite3* get() const { return db_; }
   std::string last_error() const { return db_ ? sqlite3_errmsg(db_) : "no database"; }
+  // The primary result code of the last failure (SQLITE_FULL, SQLITE_IOERR, ...).
+  int error_code() const { return db_ ? sqlite3_errcode(db_) & 0xff : SQLITE_OK; }
+  // The last failure was a lock held by another connection (after the busy timeout).
+  bool busy() const { return error_code() == SQLITE_BUSY || error_code() == SQLITE_LOCKED; }
   // Runs SQL without results (may hold several statements).
   Status exec(const char* sql) const;
 
@@ -66,6 +70,8 @@ class Transaction {
   Transaction(const Transaction&) = delete;
   ~Transaction();
   Status begin();
+  // BEGIN DEFERRED: a consistent snapshot for several reads (also on a read-only connection).
+  Status begin_read();
   Status commit();
 
  private:
