@@ -315,7 +315,8 @@ struct StreamSegmenter::State {
   // The rest and segment state, on the filtered speed.
   Phase phase = Phase::kWaitRest;
   long low_run = 0, low_start = 0;
-  long segment_start = 0, hold_start = 0;
+  long segment_start = 0;
+  long hold_start = 0, hold_exit = 0;  // the last hold of the open segment (0: none)
   float latest_speed = 0.0f;
   int segment_count = 0;
   std::vector<Segment> finished;
@@ -340,6 +341,7 @@ struct StreamSegmenter::State {
   void step(long index);
   void step_moving(long index, bool low);
   void close(long end, std::string reason);
+  long rest_exit(long index);
   float line_speed(long from, long to);
   long refine_start(long start);
   long refine_end(long end);
@@ -433,11 +435,8 @@ void StreamSegmenter::State::step(long index) {
       if (low_run >= rest_samples) phase = Phase::kRest;
       break;
     case Phase::kRest:
-      if (!low) {  // the hand leaves rest: the segment starts at the threshold crossing
-        const float before = at(index - 1).speed, now = at(index).speed;
-        const float u = (rest_threshold - before) / std::max(now - before, 1e-12f);
-        const long crossing = u < 0.5f ? index - 1 : index;
-        segment_start = (crossing + refine_start(crossing) + 1) / 2;
+      if (!low) {  // the hand leaves rest
+        segment_start = rest_exit(index);
         phase = Phase::kMoving;
       }
       break;
@@ -458,8 +457,10 @@ void StreamSegmenter::State::step_moving(long index, bool low) {
     return;
   }
   if (phase == Phase::kHold) {
-    if (!low) phase = Phase::kMoving;
-    else if (at(index).time_s - at(hold_start).time_s > options.max_hold_s) {
+    if (!low) {
+      hold_exit = rest_exit(index);
+      phase = Phase::kMoving;
+    } else if (at(index).time_s - at(hold_start).time_s > options.max_hold_s) {
       close(hold_start, fmt::format("no return phase: the hand stayed away from rest for more than {:.1f} s "
                                     "(bring it back to rest after pointing)", options.max_hold_s));
       phase = Phase::kRest;
@@ -467,8 +468,19 @@ void StreamSegmenter::State::step_moving(long index, bool low) {
     return;
   }
   if (low_run < rest_samples) return;
-  // At rest again: the end of the segment, unless the hand rests far from where it started
-  // (a hold at the target; the return follows).
+  // At rest again. Back where an earlier hold was: that hold was a new rest (the hand went
+  // somewhere and stayed, then moved from there), so it ends a segment without a return and
+  // the movement since is a segment of its own.
+  const glm::vec3 here = at(low_start).clean;
+  if (hold_start > segment_start &&
+      glm::length(here - at(hold_start).clean) < glm::length(here - at(segment_start).clean)) {
+    close(hold_start, "no return phase: the hand moved away from rest and stayed there (bring it back to rest "
+                      "after pointing)");
+    segment_start = hold_exit;
+  }
+  hold_start = 0;
+  // The end of the segment, unless the hand rests far from where it started (a hold at the
+  // target; the return follows).
   if (shape_reason(stroke_track(segment_start, low_start), rig->arm_length, options).starts_with("no return phase")) {
     phase = Phase::kHold;
     hold_start = low_start;
@@ -476,6 +488,15 @@ void StreamSegmenter::State::step_moving(long index, bool low) {
   }
   close((low_start + refine_end(low_start)) / 2, {});
   phase = Phase::kRest;
+}
+
+// The rest exit near the filtered speed's threshold crossing at `index`: between that
+// crossing (the centred filters see the movement early) and refine_start's (late).
+long StreamSegmenter::State::rest_exit(long index) {
+  const float before = at(index - 1).speed, now = at(index).speed;
+  const float u = (rest_threshold - before) / std::max(now - before, 1e-12f);
+  const long crossing = u < 0.5f ? index - 1 : index;
+  return (crossing + refine_start(crossing) + 1) / 2;
 }
 
 // Speed of the least-squares line through the wrist positions of samples [from, to].
@@ -533,6 +554,7 @@ void StreamSegmenter::State::close(long end, std::string reason) {
   if (!reason.empty()) segment.reason = std::move(reason);
   ++segment_count;
   finished.push_back(std::move(segment));
+  hold_start = 0;
 }
 
 Segment StreamSegmenter::State::analyse(long start, long end) {
