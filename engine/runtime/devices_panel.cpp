@@ -78,6 +78,7 @@ void DevicesPanel::record(const DeviceManager& devices, const std::vector<Device
 void DevicesPanel::draw_record_row(const DeviceManager& devices, uint64_t now_ns) {
   // R toggles too, unless a text field has the keyboard (ImGui 1.86: native GLFW key codes, 'R').
   const bool key = !ImGui::GetIO().WantTextInput && ImGui::IsKeyPressed('R', false);
+  ui_trace::state("key_R", ImGui::IsKeyDown('R') ? "down" : "up");
   const bool clicked = ImGui::Button(recorder_ ? "Stop recording" : "Record");
   ui_trace::item_rect("record_button");
   if (clicked || key) {

@@ -4,7 +4,8 @@
 //   rect NAME X0 Y0 X1 Y1   a traced widget's rectangle in window pixels (as X pointer events
 //                           count them), whenever it changes; only while the widget is visible
 //   event WHAT              an action the UI took ("record start key", "calibrate button")
-//   state NAME VALUE        a shown state, whenever it changes ("vest countdown")
+//   state NAME VALUE        a state, whenever it changes ("vest countdown", "key_R down": what
+//                           ImGui sees of a key, so a test knows a release arrived)
 // Without the variable nothing is written and each call is one branch. UI thread only.
 #pragma once
 

@@ -75,6 +75,7 @@ void draw_vest_panel(ecs::World& world) {
   if (!any) ImGui::TextUnformatted("no device feeds the vest's sites");
   // C does the same unless a text field has the keyboard (ImGui 1.86: native GLFW key codes).
   const bool key = !ImGui::GetIO().WantTextInput && ImGui::IsKeyPressed('C', false);
+  ui_trace::state("key_C", ImGui::IsKeyDown('C') ? "down" : "up");
   const bool clicked = ImGui::Button("Calibrate (C)");
   ui_trace::item_rect("calibrate_button");
   if (clicked || key) {

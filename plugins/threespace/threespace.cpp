@@ -7,6 +7,8 @@
 #include <deixis/kit/sample_queue.hpp>
 #include <deixis/kit/serial_port.hpp>
 
+#include <pthread.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -34,7 +36,8 @@ constexpr dx_config_key kKeys[] = {
 };
 
 constexpr size_t kMaxUnits = 15;          // logical ids of one dongle (0..14)
-constexpr int kReadTimeoutMs = 50;        // how often the reader looks at its stop token
+constexpr int kReadTimeoutMs = 50;        // while syncing: how often the reader checks its deadlines
+constexpr int kBlock = -1;                // while streaming: wait for bytes (stop interrupts the port)
 constexpr int kWriteTimeoutMs = 200;
 constexpr auto kSettle = std::chrono::milliseconds(50);  // streamed bytes in flight after 0x56
 constexpr auto kAnswerTimeout = std::chrono::milliseconds(1000);
@@ -203,6 +206,8 @@ class ThreeSpace final : public kit::Device {
   }
 
   void run(std::stop_token stop) {
+    pthread_setname_np(pthread_self(), "threespace");  // per-thread CPU in top -H, perf, the soak
+    const std::stop_callback wake(stop, [this] { port_->interrupt(); });
     if (!sync(stop) || stop.stop_requested()) return;
     std::string error;
     if (!start_streaming(error)) return lose(error);
@@ -281,8 +286,11 @@ class ThreeSpace final : public kit::Device {
   void stream(std::stop_token stop) {
     std::vector<dx_sample> batch;
     batch.reserve(64);
+    // One wake-up per burst of bytes: the reader sleeps in poll() until the port has data (or is
+    // lost, or stop interrupts it), reads all of it at once, and hands every sample parsed from
+    // it to the host in one push (one notification).
     while (!stop.stop_requested()) {
-      if (!pump(kReadTimeoutMs)) return;
+      if (!pump(kBlock)) return;
       const uint64_t received_ns = last_read_ns_;
       Packet packet;
       while (parser_.next(packet)) handle(packet, received_ns, batch);

@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <future>
+#include <thread>
+
 #include "support/pty.hpp"
 
 namespace {
@@ -62,6 +66,50 @@ TEST(KitSerialPort, UnplugIsLostAndNamesThePort) {
   pty.write(std::vector<uint8_t>{0x42});
   EXPECT_EQ(port->read(buffer, 1000, n, error), SerialPort::ReadResult::Data);
   EXPECT_EQ(buffer[0], 0x42);
+}
+
+// A reader that waits with no timeout (no periodic wake-ups) is stopped by interrupt() from
+// another thread; the port stays usable and the next wait blocks again.
+TEST(KitSerialPort, InterruptEndsAWaitWithoutTimeout) {
+  dx::test::PseudoTerminal pty(link_path("interrupt"));
+  std::string error;
+  auto port = SerialPort::open(pty.port(), 115200, error);
+  ASSERT_NE(port, nullptr) << error;
+  std::promise<SerialPort::ReadResult> result;
+  std::thread reader([&] {
+    uint8_t buffer[8];
+    size_t n = 0;
+    std::string e;
+    result.set_value(port->read(buffer, -1, n, e));
+  });
+  std::future<SerialPort::ReadResult> done = result.get_future();
+  port->interrupt();
+  const bool returned = done.wait_for(std::chrono::seconds(30)) == std::future_status::ready;
+  if (!returned) pty.unplug();  // ends the wait as "lost", so the thread can be joined
+  reader.join();
+  ASSERT_TRUE(returned) << "read(-1) did not return after interrupt()";
+  EXPECT_EQ(done.get(), SerialPort::ReadResult::Timeout);
+  uint8_t buffer[8];
+  size_t n = 99;
+  EXPECT_EQ(port->read(buffer, 20, n, error), SerialPort::ReadResult::Timeout) << "the wake-up was consumed";
+  pty.write(std::vector<uint8_t>{0x42});
+  ASSERT_EQ(port->read(buffer, -1, n, error), SerialPort::ReadResult::Data) << error;
+  EXPECT_EQ(buffer[0], 0x42);
+}
+
+// An interrupt() while no read is waiting ends the next wait at once instead of being lost.
+TEST(KitSerialPort, InterruptBeforeTheWaitEndsIt) {
+  dx::test::PseudoTerminal pty(link_path("interrupt_early"));
+  std::string error;
+  auto port = SerialPort::open(pty.port(), 115200, error);
+  ASSERT_NE(port, nullptr) << error;
+  port->interrupt();
+  uint8_t buffer[8];
+  size_t n = 99;
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(port->read(buffer, 60000, n, error), SerialPort::ReadResult::Timeout);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(30)) << "waited out the timeout instead";
+  EXPECT_EQ(n, 0u);
 }
 
 TEST(KitSerialPort, MissingPortIsAClearError) {

@@ -6,13 +6,22 @@
 //
 // bus: one dongle with logical ids 0..N-1 (0xF8 framing); ports: one wired unit per pty.
 // Prints one JSON object: samples sent and received per unit, lost, measured rate, CPU % of one
-// core, and latency (a packet's last byte written -> the sample returned by read) median, p99, max.
+// core (the whole host process, and split per thread: the plugin's reader threads, which are the
+// driver, and the host's read loop; the emulators' own CPU separately, from the child), wake-ups
+// per second per thread, and latency (a packet's last byte written -> the sample returned by
+// read) median, p99, max, split into its two hops: written -> the reader's read() returned (the
+// kernel's pty and the reader's wake-up), and that -> the host's read returned (the queue hand-off).
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <dirent.h>
+
 #include <algorithm>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -83,6 +92,65 @@ double cpu_seconds() {
   return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
+// One thread's CPU time (ns, from schedstat: exact, not in clock ticks) and its context
+// switches (voluntary ones are its wake-ups), read from /proc/self/task/TID.
+struct ThreadUsage {
+  std::string name;
+  uint64_t cpu_ns = 0;
+  uint64_t wakeups = 0;
+};
+
+std::map<int, ThreadUsage> thread_usage() {
+  std::map<int, ThreadUsage> out;
+  DIR* dir = ::opendir("/proc/self/task");
+  if (dir == nullptr) return out;
+  while (const dirent* e = ::readdir(dir)) {
+    const int tid = std::atoi(e->d_name);
+    if (tid <= 0) continue;
+    const std::string base = std::string("/proc/self/task/") + e->d_name;
+    ThreadUsage u;
+    std::getline(std::ifstream(base + "/comm"), u.name);
+    std::ifstream(base + "/schedstat") >> u.cpu_ns;
+    std::ifstream status(base + "/status");
+    for (std::string line; std::getline(status, line);) {
+      if (line.rfind("voluntary_ctxt_switches:", 0) == 0) u.wakeups = std::stoull(line.substr(24));
+    }
+    out[tid] = u;
+  }
+  ::closedir(dir);
+  return out;
+}
+
+// Per thread name: CPU % of one core and wake-ups per second between two snapshots. Threads
+// that exist only in `after` count from zero.
+std::string thread_json(const std::map<int, ThreadUsage>& before, const std::map<int, ThreadUsage>& after, double wall,
+                        int main_tid, double& driver_percent) {
+  std::map<std::string, std::pair<double, double>> by_name;  // name -> (cpu ns, wake-ups)
+  for (const auto& [tid, a] : after) {
+    const auto b = before.find(tid);
+    const ThreadUsage zero;
+    const ThreadUsage& from = b != before.end() ? b->second : zero;
+    const std::string name = tid == main_tid ? std::string("host read loop") : a.name;
+    by_name[name].first += double(a.cpu_ns - from.cpu_ns);
+    by_name[name].second += double(a.wakeups - from.wakeups);
+  }
+  driver_percent = 0;
+  std::ostringstream out;
+  out << "{";
+  bool first = true;
+  for (const auto& [name, usage] : by_name) {
+    const double percent = 100.0 * usage.first * 1e-9 / wall;
+    if (name != "host read loop") driver_percent += percent;
+    char text[200];
+    std::snprintf(text, sizeof text, "%s\"%s\": {\"cpu_percent\": %.3f, \"wakeups_per_s\": %.1f}", first ? "" : ", ",
+                  name.c_str(), percent, usage.second / wall);
+    out << text;
+    first = false;
+  }
+  out << "}";
+  return out.str();
+}
+
 double percentile(std::vector<double>& v, double p) {
   if (v.empty()) return 0;
   const size_t k = std::min(v.size() - 1, static_cast<size_t>(p * double(v.size() - 1) + 0.5));
@@ -90,10 +158,21 @@ double percentile(std::vector<double>& v, double p) {
   return v[k];
 }
 
+std::string distribution_json(std::vector<double>& v) {
+  const double p50 = percentile(v, 0.5), p99 = percentile(v, 0.99);
+  const double max = v.empty() ? 0 : *std::max_element(v.begin(), v.end());
+  char text[160];
+  std::snprintf(text, sizeof text, "{\"samples\": %zu, \"median\": %.1f, \"p99\": %.1f, \"max\": %.1f}", v.size(), p50, p99,
+                max);
+  return text;
+}
+
 struct Totals {
   std::vector<uint64_t> received;
   std::vector<uint64_t> first_ns, last_ns;
   std::vector<double> latency_us;
+  std::vector<double> to_reader_us;  // written -> the reader's read() returned (the sample's host timestamp)
+  std::vector<double> to_host_us;    // that -> the host's read returned
   uint64_t errors = 0;
 };
 
@@ -104,13 +183,18 @@ void read_until(std::vector<dx::Device>& devices, int units_per_device, std::chr
   while (std::chrono::steady_clock::now() < until) {
     for (size_t d = 0; d < devices.size(); ++d) {
       const dx::ReadReport r = devices[d].read_batch(buffer, devices.size() == 1 ? 100 : 2);
-      const uint32_t now_us = static_cast<uint32_t>(ThreeSpaceEmulator::monotonic_us());
+      const uint64_t now_us_full = ThreeSpaceEmulator::monotonic_us();
+      const uint32_t now_us = static_cast<uint32_t>(now_us_full);
       for (uint32_t i = 0; i < r.count; ++i) {
         const size_t unit = d * static_cast<size_t>(units_per_device) + buffer[i].channel;
         if (t.received[unit]++ == 0) t.first_ns[unit] = buffer[i].timestamp_ns;
         t.last_ns[unit] = buffer[i].timestamp_ns;
         if (record_latency) {
-          t.latency_us.push_back(double(uint32_t(now_us - uint32_t(buffer[i].device_time_ns / 1000))));
+          const uint32_t written_us = uint32_t(buffer[i].device_time_ns / 1000);
+          const uint32_t read_us = uint32_t(buffer[i].timestamp_ns / 1000);
+          t.latency_us.push_back(double(uint32_t(now_us - written_us)));
+          t.to_reader_us.push_back(double(int32_t(read_us - written_us)));
+          t.to_host_us.push_back(double(now_us_full) - double(buffer[i].timestamp_ns) * 1e-3);
         }
       }
     }
@@ -121,6 +205,7 @@ void read_until(std::vector<dx::Device>& devices, int units_per_device, std::chr
 
 int main(int argc, char** argv) {
   const Args a = parse(argc, argv);
+  const auto started = std::chrono::steady_clock::now();
   std::vector<std::string> links;
   for (int i = 0; i < (a.bus ? 1 : a.units); ++i) links.push_back(link(i));
   int control[2], report[2];
@@ -153,12 +238,16 @@ int main(int argc, char** argv) {
     devices.push_back(std::move(*device));
   }
   const int per_device = a.bus ? a.units : 1;
-  Totals warmup{std::vector<uint64_t>(a.units), std::vector<uint64_t>(a.units), std::vector<uint64_t>(a.units), {}, 0};
+  Totals warmup{std::vector<uint64_t>(a.units), std::vector<uint64_t>(a.units), std::vector<uint64_t>(a.units), {}, {}, {}, 0};
   read_until(devices, per_device, std::chrono::steady_clock::now() + std::chrono::seconds(1), warmup, false);
 
   // From here every sample counts; the emulators' counts include the warm-up, so add it back.
-  Totals t{std::vector<uint64_t>(a.units), std::vector<uint64_t>(a.units), std::vector<uint64_t>(a.units), {}, 0};
-  t.latency_us.reserve(static_cast<size_t>(a.seconds * a.rate * a.units * 1.1));
+  Totals t{std::vector<uint64_t>(a.units), std::vector<uint64_t>(a.units), std::vector<uint64_t>(a.units), {}, {}, {}, 0};
+  const size_t expected = static_cast<size_t>(a.seconds * a.rate * a.units * 1.1);
+  t.latency_us.reserve(expected);
+  t.to_reader_us.reserve(expected);
+  t.to_host_us.reserve(expected);
+  const std::map<int, ThreadUsage> threads0 = thread_usage();
   const double cpu0 = cpu_seconds();
   const auto wall0 = std::chrono::steady_clock::now();
   read_until(devices, per_device,
@@ -166,6 +255,7 @@ int main(int argc, char** argv) {
              t, true);
   const double cpu = cpu_seconds() - cpu0;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const std::map<int, ThreadUsage> threads1 = thread_usage();
 
   (void)!::write(control[1], "x", 1);
   char text[4096] = {};
@@ -183,6 +273,13 @@ int main(int argc, char** argv) {
     if (at != std::string::npos) errors += std::stoull(stats.substr(at + 7));
   }
   ::waitpid(child, nullptr, 0);
+  rusage emulator{};
+  getrusage(RUSAGE_CHILDREN, &emulator);
+  const double emulator_cpu = double(emulator.ru_utime.tv_sec + emulator.ru_stime.tv_sec) +
+                              1e-6 * double(emulator.ru_utime.tv_usec + emulator.ru_stime.tv_usec);
+  const double emulator_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  double driver_percent = 0;
+  const std::string threads = thread_json(threads0, threads1, wall, static_cast<int>(::gettid()), driver_percent);
 
   std::printf("{\"mode\": \"%s\", \"units\": %d, \"rate_hz\": %.1f, \"seconds\": %.1f, \"units_detail\": [", a.bus ? "bus" : "ports",
               a.units, a.rate, wall);
@@ -198,11 +295,12 @@ int main(int argc, char** argv) {
                 (unsigned long long)sent, (unsigned long long)received, (long long)lost,
                 span_s > 0 ? double(t.received[u] - 1) / span_s : 0.0);
   }
-  std::vector<double>& lat = t.latency_us;
-  const double p50 = percentile(lat, 0.5), p99 = percentile(lat, 0.99);
-  const double max = lat.empty() ? 0 : *std::max_element(lat.begin(), lat.end());
-  std::printf("], \"lost\": %llu, \"errors\": %llu, \"cpu_percent_of_one_core\": %.3f, "
-              "\"latency_us\": {\"samples\": %zu, \"median\": %.1f, \"p99\": %.1f, \"max\": %.1f}}\n",
-              (unsigned long long)lost_total, (unsigned long long)errors, 100.0 * cpu / wall, lat.size(), p50, p99, max);
+  std::printf("], \"lost\": %llu, \"errors\": %llu, \"cpu_percent_of_one_core\": %.3f, \"driver_cpu_percent\": %.3f, "
+              "\"threads\": %s, \"emulator_cpu_percent\": %.3f, ",
+              (unsigned long long)lost_total, (unsigned long long)errors, 100.0 * cpu / wall, driver_percent, threads.c_str(),
+              100.0 * emulator_cpu / emulator_wall);
+  std::printf("\"latency_us\": %s, \"written_to_reader_us\": %s, \"reader_to_host_us\": %s}\n",
+              distribution_json(t.latency_us).c_str(), distribution_json(t.to_reader_us).c_str(),
+              distribution_json(t.to_host_us).c_str());
   return 0;
 }

@@ -5,6 +5,7 @@
 // writes: the recording, `deixis recording info --json`, and the --report JSON.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -80,14 +81,17 @@ class WindowInput : public ::testing::Test {
     (void)input_->focus(window_);
   }
 
-  // Holds `key` down until the UI logs `event` (ImGui 1.86 reads key state once a frame, so a
-  // press and release between two frames would be missed), then releases it.
+  // Holds `key` (an X keysym, lower case) down until the UI logs `event`, releases it, and waits
+  // until ImGui has seen the release. ImGui 1.86 samples key state once a frame: a release and
+  // the next press between two frames would look like one long press and be missed.
   bool press(const std::string& key, const std::string& event) {
+    const std::string state = "key_" + std::string(1, char(std::toupper(static_cast<unsigned char>(key[0]))));
     const size_t before = trace_->count("event " + event);
     if (!input_->key_down(key)) return false;
     const bool seen = wait_until([&] { return trace_->count("event " + event) > before; }, kTimeout);
     input_->key_up(key);
-    return seen;
+    const bool released = wait_until([&] { return trace_->state(state) == "up"; }, kTimeout);
+    return seen && released;
   }
 
   // Clicks the centre of widget `name`'s latest rectangle and waits until the UI logs `event`.

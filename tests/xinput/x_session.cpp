@@ -173,6 +173,14 @@ size_t UiTrace::count(const std::string& line) const {
   return n;
 }
 
+std::string UiTrace::state(const std::string& name) const {
+  const std::string prefix = "state " + name + " ";
+  std::string value;
+  for (const std::string& line : lines())
+    if (line.rfind(prefix, 0) == 0) value = line.substr(prefix.size());
+  return value;
+}
+
 std::optional<UiTrace::Rect> UiTrace::rect(const std::string& name) const {
   std::optional<Rect> found;
   for (const std::string& line : lines()) {

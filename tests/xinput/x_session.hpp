@@ -88,6 +88,8 @@ class UiTrace {
   bool has_line(const std::string& line) const;
   // How many times `line` occurs (an event can happen more than once).
   size_t count(const std::string& line) const;
+  // The last value logged for state `name` ("state NAME VALUE"), empty if none.
+  std::string state(const std::string& name) const;
   // The last rectangle logged for widget `name`.
   std::optional<Rect> rect(const std::string& name) const;
   std::string text() const;

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <termios.h>
+#include <sys/eventfd.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -113,7 +114,11 @@ std::unique_ptr<SerialPort> SerialPort::open_with_libserialport(const std::strin
   return std::unique_ptr<SerialPort>(new SerialPort(port, fd, path));
 }
 
+SerialPort::SerialPort(sp_port* port, int fd, std::string path)
+    : port_(port), fd_(fd), wake_fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)), path_(std::move(path)) {}
+
 SerialPort::~SerialPort() {
+  if (wake_fd_ >= 0) ::close(wake_fd_);
   if (port_ != nullptr) {
     sp_close(port_);
     sp_free_port(port_);
@@ -124,14 +129,20 @@ SerialPort::~SerialPort() {
 
 SerialPort::ReadResult SerialPort::read(std::span<uint8_t> out, int timeout_ms, size_t& count, std::string& error) {
   count = 0;
-  pollfd p{fd_, POLLIN, 0};
-  const int ready = ::poll(&p, 1, timeout_ms);
+  pollfd fds[2] = {{fd_, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
+  const int ready = ::poll(fds, wake_fd_ >= 0 ? 2 : 1, timeout_ms);
   if (ready < 0) {
     if (errno == EINTR) return ReadResult::Timeout;
     error = "serial port " + path_ + ": poll failed: " + std::strerror(errno);
     return ReadResult::Lost;
   }
   if (ready == 0) return ReadResult::Timeout;
+  const pollfd& p = fds[0];
+  if (p.revents == 0) {  // interrupted: consume the wake-up so the next wait blocks again
+    uint64_t value = 0;
+    (void)!::read(wake_fd_, &value, sizeof value);
+    return ReadResult::Timeout;
+  }
   if ((p.revents & POLLIN) == 0 && (p.revents & (POLLHUP | POLLERR | POLLNVAL)) != 0) {
     error = "serial port " + path_ + ": hung up (unplugged?)";
     return ReadResult::Lost;
@@ -144,6 +155,12 @@ SerialPort::ReadResult SerialPort::read(std::span<uint8_t> out, int timeout_ms, 
   if (n < 0 && (errno == EAGAIN || errno == EINTR)) return ReadResult::Timeout;
   error = "serial port " + path_ + ": " + (n == 0 ? std::string("end of file (unplugged?)") : std::strerror(errno));
   return ReadResult::Lost;
+}
+
+void SerialPort::interrupt() {
+  if (wake_fd_ < 0) return;
+  const uint64_t one = 1;
+  (void)!::write(wake_fd_, &one, sizeof one);
 }
 
 bool SerialPort::write(std::span<const uint8_t> bytes, int timeout_ms, std::string& error) {

@@ -24,9 +24,13 @@ class SerialPort {
   SerialPort& operator=(const SerialPort&) = delete;
 
   enum class ReadResult { Data, Timeout, Lost };
-  // Waits up to timeout_ms for bytes, then reads what is there (up to out.size()) into `out`.
-  // Lost: the port is gone (unplugged, hung up); `error` says why.
+  // Waits up to timeout_ms (negative: until bytes come, the port is lost or interrupt() is
+  // called) for bytes, then reads all that is there (up to out.size()) into `out` in one read.
+  // Lost: the port is gone (unplugged, hung up); `error` says why. Timeout also after interrupt().
   ReadResult read(std::span<uint8_t> out, int timeout_ms, size_t& count, std::string& error);
+  // Ends a wait in read() now, or the next one if none is in progress (from any thread: a
+  // reader that blocks with no timeout is stopped this way, so it needs no periodic wake-ups).
+  void interrupt();
   // Writes all of `bytes` within timeout_ms.
   bool write(std::span<const uint8_t> bytes, int timeout_ms, std::string& error);
   // Drops bytes received but not yet read (stale stream data before a command's answer).
@@ -34,12 +38,13 @@ class SerialPort {
   const std::string& path() const { return path_; }
 
  private:
-  SerialPort(sp_port* port, int fd, std::string path) : port_(port), fd_(fd), path_(std::move(path)) {}
+  SerialPort(sp_port* port, int fd, std::string path);
   static std::unique_ptr<SerialPort> open_with_libserialport(const std::string& path, const std::string& resolved,
                                                              int baud, std::string& error);
   bool write_fd(std::span<const uint8_t> bytes, int timeout_ms, std::string& error);
   sp_port* port_;  // null for a pseudo-terminal
   int fd_;
+  int wake_fd_;  // an eventfd that interrupt() signals; -1 if none could be made (then read() polls the port only)
   std::string path_;
 };
 
