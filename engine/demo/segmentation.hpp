@@ -13,6 +13,28 @@
 // Rejected segments carry the reason (no return, two strokes, too short, too long, the hand
 // never leaves rest). Accepted ones carry the candidate motion from start to end, resampled
 // at options.sample_hz, and its stroke.
+//
+// The pipeline, per sample of the grid at sample_hz:
+//   1. resample: the pose interpolated at the grid time, the wrist (FK of the arm chain only,
+//      relative to the root as wrist_track) averaged over the input samples within half a
+//      grid step, so a 120 Hz stream's sensor noise averages instead of aliasing;
+//   2. a sliding median of the wrist position (median_window, per axis): a one-sample spike
+//      is gone before any speed is taken;
+//   3. the hand speed: the slope of a least-squares line through slope_s of positions (a
+//      difference of neighbours would turn 1 degree of sensor noise into ~0.5 m/s);
+//   4. a sliding median (median_window), then a moving average (average_window) of it;
+//   5. rest: that speed below rest_speed x arm length for rest_min_s. Every stage is centred
+//      and its result labelled with its own sample, which undoes the filters' delay (they add
+//      up to (slope_s + (2 median_window + average_window) / sample_hz) / 2 of latency).
+// Boundaries: the centred filters see a movement up to their span early; the rest exit is
+// the midpoint between the filtered speed's threshold crossing and the first sample where a
+// line through the past samples only moves faster than the threshold (late by as much), the
+// rest entry likewise with the future samples. A rest far from where the segment started is
+// a hold at the target (kept open up to max_hold_s); a later rest back at the hold's place
+// turns it into a new rest (the first segment has no return phase).
+// At a segment's end its wrist track, averaged to stroke_hz, is checked for extent and return
+// (rejections the user can act on), then DetectStrokeJob (the import's detector, its default
+// window) finds the stroke, and more than one clear speed minimum is "two strokes".
 #include <memory>
 #include <string_view>
 #include <string>
