@@ -153,7 +153,7 @@ Status DemonstrationSession::reload_cluster_info() {
 // ---- the stream ----------------------------------------------------------------------------
 
 void DemonstrationSession::push(double time_s, const Pose& pose) {
-  if (start_time_s_ < 0) start_time_s_ = time_s;
+  if (start_time_s_ < 0) start_time_s_ = options_.time_origin_s.value_or(time_s);
   if (!recording_) return;
   segmenter_->push(time_s, pose);
   for (Segment& segment : segmenter_->take_segments()) on_segment(std::move(segment));
@@ -243,6 +243,7 @@ Result<std::string> DemonstrationSession::store(Command command, double time_s) 
     case Command::Undo: {
       auto undone = db_.undo_last_change();
       if (undone) stored(*undone);
+      else return database_failed("undo", undone.error().message);
       done = std::move(undone);
       break;
     }
@@ -251,6 +252,11 @@ Result<std::string> DemonstrationSession::store(Command command, double time_s) 
   if (!done) return done;
   if (Status s = reload_cluster_info(); !s) return s.error();
   return done;
+}
+
+Error DemonstrationSession::database_failed(std::string_view what, const std::string& why) {
+  database_error_ = fmt::format("{} failed: {}", what, why);
+  return Error{database_error_};
 }
 
 void DemonstrationSession::stored(const std::string& what) {
@@ -271,7 +277,7 @@ Result<std::string> DemonstrationSession::create_example() {
   input.stroke_time_s = candidate_->stroke_time_s;
   const bool new_cluster = !info_;
   auto added = db_.add_example(input);
-  if (!added) return make_error("create failed: {}", added.error().message);
+  if (!added) return database_failed("create", added.error().message);
   if (new_cluster) {  // the segmentation in use becomes the new cluster's
     if (Status s = db_.set_cluster_settings(cluster_, settings_with("{}", segmenter_->options())); !s) return s.error();
   }
@@ -290,7 +296,7 @@ Result<std::string> DemonstrationSession::refine_nearest() {
   const std::string name = info_->examples[size_t(nearest)].name;
   const float gap = angle_deg(candidate_->stroke.direction, info_->examples[size_t(nearest)].stroke.direction);
   auto refined = db_.refine_example(cluster_, name, *skeleton_, candidate_->motion, candidate_->stroke_time_s);
-  if (!refined) return make_error("refine failed: {}", refined.error().message);
+  if (!refined) return database_failed("refine", refined.error().message);
   records_[candidate_record_].action = "refine";
   records_[candidate_record_].example = name;
   candidate_.reset();
@@ -315,7 +321,7 @@ Result<std::string> DemonstrationSession::replace_example() {
   input.motion = &candidate_->motion;
   input.stroke_time_s = candidate_->stroke_time_s;
   auto replaced = db_.replace_example(name, input);
-  if (!replaced) return make_error("replace failed: {}", replaced.error().message);
+  if (!replaced) return database_failed("replace", replaced.error().message);
   records_[candidate_record_].action = "replace";
   records_[candidate_record_].example = name;
   candidate_.reset();
@@ -332,7 +338,7 @@ Result<std::string> DemonstrationSession::delete_selected(double time_s) {
     return fmt::format("press delete (Minus) again within {:.0f} s to delete '{}'", options_.delete_confirm_s, name);
   }
   delete_armed_at_.reset();
-  if (Status s = db_.remove_example(cluster_, name); !s) return make_error("delete failed: {}", s.message());
+  if (Status s = db_.remove_example(cluster_, name); !s) return database_failed("delete", s.message());
   selected_ = -1;
   const std::string what = fmt::format("deleted '{}' from cluster '{}'", name, cluster_);
   stored(what);

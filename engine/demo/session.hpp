@@ -91,6 +91,7 @@ struct SessionOptions {
   std::optional<SegmentationOptions> segmentation;
   double delete_confirm_s = 3.0;         // the second Minus must come within this time
   bool record_at_start = false;          // recording from the first sample (headless --auto)
+  std::optional<double> time_origin_s;   // stream time 0 of the records (default: the first sample)
 };
 
 class DemonstrationSession {
@@ -110,6 +111,9 @@ class DemonstrationSession {
 
   SessionState state() const;
   const std::string& message() const { return message_; }
+  // The last database call that failed (a write refused, the file locked or gone), "" when
+  // none did; commands refused before touching the database (no candidate) do not count.
+  const std::string& database_error() const { return database_error_; }
   bool recording() const { return recording_; }
   const std::optional<Segment>& candidate() const { return candidate_; }
   std::optional<Alignment> candidate_alignment() const;
@@ -151,6 +155,7 @@ class DemonstrationSession {
   int nearest_example(const glm::vec3& direction) const;
   std::string next_example_name() const;
   void stored(const std::string& what);
+  Error database_failed(std::string_view what, const std::string& why);
 
   SessionOptions options_;
   const Skeleton* skeleton_;
@@ -168,6 +173,7 @@ class DemonstrationSession {
   std::optional<double> delete_armed_at_;
   uint64_t generation_ = 0;
   std::string message_;
+  std::string database_error_;
   std::vector<SegmentRecord> records_;
 };
 

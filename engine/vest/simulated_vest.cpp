@@ -144,7 +144,8 @@ Result<SimulatedVest> SimulatedVest::load(const std::string& motion_path, const 
   return create(std::move(model->skeleton), std::move(motion), vest, options);
 }
 
-double SimulatedVest::motion_start_s() const { return options_.tpose_s + options_.pose_s * double(extra_pose_locals_.size()); }
+double SimulatedVest::motion_start_s() const { return poses_end_s() + options_.settle_s; }
+double SimulatedVest::poses_end_s() const { return options_.tpose_s + options_.pose_s * double(extra_pose_locals_.size()); }
 double SimulatedVest::duration_s() const { return motion_start_s() + motion_.duration(); }
 uint64_t SimulatedVest::frame_count() const { return uint64_t(std::floor(duration_s() * options_.rate_hz + 1e-9)) + 1; }
 
@@ -152,8 +153,8 @@ std::vector<glm::quat> SimulatedVest::local_pose(double t, glm::vec3* root_trans
   const Pose rest = Pose::rest(skeleton_);
   if (root_translation != nullptr) *root_translation = motion_.root_translations.front();
   if (t < options_.tpose_s) return rest.local_rotations;
-  if (t < motion_start_s()) return extra_pose_locals_[size_t((t - options_.tpose_s) / options_.pose_s)];
-  double m = t - motion_start_s();
+  if (t < poses_end_s()) return extra_pose_locals_[size_t((t - options_.tpose_s) / options_.pose_s)];
+  double m = std::max(0.0, t - motion_start_s());  // settling: the motion's first frame
   const double length = motion_.duration();
   if (options_.loop && length > 0) m = std::fmod(m, length);
   const Pose pose = dx::sample(motion_, std::min(m, length));
@@ -164,7 +165,7 @@ std::vector<glm::quat> SimulatedVest::local_pose(double t, glm::vec3* root_trans
 SimulatedFrame SimulatedVest::sample(double t, uint64_t index) const {
   SimulatedFrame out;
   out.time_s = t;
-  out.phase = t < options_.tpose_s ? SimPhase::TPose : t < motion_start_s() ? SimPhase::ExtraPose : SimPhase::Motion;
+  out.phase = t < options_.tpose_s ? SimPhase::TPose : t < poses_end_s() ? SimPhase::ExtraPose : SimPhase::Motion;
   if (out.phase == SimPhase::ExtraPose) out.pose_index = int((t - options_.tpose_s) / options_.pose_s);
   const std::vector<glm::quat> truth = model_rotations(skeleton_, local_pose(t));
   const double seen_at = std::max(0.0, t - options_.latency_ms * 1e-3);
@@ -218,6 +219,7 @@ Status parse_sim_option(std::string_view key, std::string_view value, SimulatedV
       {"latency_ms", 0, 1000, &SimulatedVestOptions::latency_ms},
       {"rate", 1, 1000, &SimulatedVestOptions::rate_hz},
       {"tpose_s", 0.1, 60, &SimulatedVestOptions::tpose_s},
+      {"settle_s", 0, 60, &SimulatedVestOptions::settle_s},
   };
   for (const NumberKey& k : kNumbers) {
     if (key != k.name) continue;
@@ -254,7 +256,7 @@ Status parse_sim_option(std::string_view key, std::string_view value, SimulatedV
     return Status::Ok();
   }
   return make_error("unknown simulated vest key '{}' (known: noise_deg, bias_deg_per_s, mount_deg, heading_deg, "
-                    "latency_ms, rate, seed, tpose_s, poses, loop)", key);
+                    "latency_ms, rate, seed, tpose_s, settle_s, poses, loop)", key);
 }
 
 Result<SimulatedVestOptions> parse_sim_options(std::string_view text) {

@@ -11,8 +11,9 @@
 //   N_i   white noise: a rotation vector with independent normal components of sigma
 //         noise_deg / sqrt(3) each, so the noise angle has an RMS of noise_deg
 // Timeline: the rest pose (T-pose) for tpose_s, then each extra pose of `poses` for pose_s,
-// then the motion, looped or holding its last frame. Everything random is a pure function of
-// (seed, site, frame): a stream is the same for a seed however it is read.
+// then the motion's first frame for settle_s, then the motion, looped or holding its last
+// frame. Everything random is a pure function of (seed, site, frame): a stream is the same for
+// a seed however it is read.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -39,6 +40,7 @@ struct SimulatedVestOptions {
   double tpose_s = 2.0;                 // rest pose first, for calibration
   std::vector<std::string> extra_poses; // after the T-pose: "arms_down"
   double pose_s = 2.0;                  // duration of each extra pose
+  double settle_s = 0.0;                // then the motion's first frame held this long (rest before a demonstration)
   bool loop = false;                    // after the motion: loop it (true) or hold its last frame
 };
 
@@ -68,7 +70,8 @@ class SimulatedVest {
   SimulatedFrame frame(uint64_t index) const { return sample(double(index) / options_.rate_hz, index); }
   // At stream time t; `index` keys the noise draws (the frame number).
   SimulatedFrame sample(double t, uint64_t index) const;
-  double motion_start_s() const;                          // when the motion begins
+  double motion_start_s() const;                          // when the motion begins (after settling)
+  double poses_end_s() const;                             // end of the calibration poses
   double duration_s() const;                              // end of the motion's first pass
   uint64_t frame_count() const;                           // frames up to duration_s, inclusive
   // The local pose of the character at stream time t (no heading, no latency).

@@ -278,6 +278,10 @@ const KeyDesc kKeys[] = {
     {{sizeof(dx_config_key), "tpose_s", "float", "2", "seconds of T-pose (the rest pose) before the motion (with motion=)"},
      "expected seconds in 0.1..60",
      [](const std::string& v, Config& c) { return sim_key("tpose_s", v, c); }},
+    {{sizeof(dx_config_key), "settle_s", "float", "0", "then the motion's first frame held this long: the performer "
+                                                   "settles into rest before demonstrating (with motion=)"},
+     "expected seconds in 0..60",
+     [](const std::string& v, Config& c) { return sim_key("settle_s", v, c); }},
     {{sizeof(dx_config_key), "poses", "list", "tpose", "calibration poses before the motion, 2 s each after the T-pose: "
                                                      "tpose or tpose,arms_down (with motion=)"},
      "expected tpose or tpose,arms_down",

@@ -60,7 +60,7 @@ struct DemonstrateJob {
   double seconds = 60;
   double calibrate_at = 0.5;
   double countdown = -1;
-  double input_hz = 240;
+  double input_hz = 120;
   double stall_s = 2.0;
   bool json = false;
 
@@ -164,6 +164,8 @@ struct DemonstrateJob {
     auto skeleton = load_skeleton(&skeleton_name);
     if (!skeleton) return fail(skeleton.error().message);
     parsed->session.skeleton_name = skeleton_name;
+    const uint64_t open_ns = parsed->virtual_time ? 0 : now_ns();  // devices' stream time 0
+    parsed->session.time_origin_s = double(open_ns) * 1e-9;
     auto session = demo::DemonstrationSession::open(parsed->session, *skeleton);
     if (!session) return fail(session.error().message);
     const size_t examples_before = (*session)->example_count();
@@ -181,7 +183,6 @@ struct DemonstrateJob {
     if (!world) return fail(world.error().message);
     DemonstrationFeature feature(**world, manager, std::move(*session));
     add_scripted_commands(**world, feature, parsed->commands);
-    const uint64_t open_ns = parsed->virtual_time ? 0 : now_ns();
     for (const DeviceSpec& spec : parsed->devices) manager.open(spec, open_ns);
     run_loop(**world, feature, parsed->virtual_time);
 
@@ -203,7 +204,7 @@ struct DemonstrateJob {
     if (json) std::cout << out.dump(2) << "\n";
     else print_summary(s, examples_before);
     if (!failed.empty()) return fail(failed);
-    if (s.state() == demo::SessionState::Error) return fail(s.message());
+    if (!s.database_error().empty()) return fail(s.database_error());
     return kExitOk;
   }
 
