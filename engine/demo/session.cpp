@@ -198,8 +198,8 @@ std::optional<Alignment> DemonstrationSession::candidate_alignment() const {
 
 SessionState DemonstrationSession::state() const {
   if (error_) return SessionState::Error;
+  if (candidate_) return SessionState::CandidateWaiting;  // also while recording goes on: a decision waits
   if (recording_) return SessionState::Recording;
-  if (candidate_) return SessionState::CandidateWaiting;
   return SessionState::Ready;
 }
 

@@ -193,3 +193,32 @@ TEST_F(DemonstrateCli, BadUsageAndFailuresHaveExitCodes) {
 
 }  // namespace
 }  // namespace dx
+
+namespace dx {
+namespace {
+
+// The same session inside `deixis run --demonstrate` (offscreen, virtual time): the remote's
+// A and Plus create an example in the database the pointing feature reads, and the run report
+// carries the demonstration's state and segments.
+TEST_F(DemonstrateCli, RunDemonstrateCreatesAnExampleAndReportsIt) {
+  fs::copy_file(kDefaultDb, db_);
+  const fs::path report = kDir / "run_report.json";
+  const std::string buttons = at(0.8, "a") + "," + at(mid_loop(1), "plus");
+  const int frames = int((mid_loop(1) + 1.5) * 10);  // 10 frames per second of stream time
+  const auto r = run_deixis("run --demonstrate --offscreen --clock virtual --input-hz 120 --frames " +
+                            std::to_string(frames) + " --frames-dir - --size 320x240 --calibrate-at 0.5 --db " + q(db_) +
+                            " " + vest_device(buttons) + " --report " + q(report), true);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_TRUE(j.is_object() && j.contains("demonstration")) << r.output;
+  const auto& d = j["demonstration"];
+  EXPECT_EQ(d["examples"], 25) << d.dump(2);
+  bool created = false;
+  for (const auto& s : d["segments"]) created |= s["action"] == "create";
+  EXPECT_TRUE(created) << d.dump(2);
+  EXPECT_EQ(examples_of(db_).size(), 25u);
+}
+
+}  // namespace
+}  // namespace dx

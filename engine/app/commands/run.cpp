@@ -1,6 +1,8 @@
 // `deixis run`: the live runtime (engine/runtime). A window when a display is reachable, else
 // offscreen frames; device plugins opened with --device stream into the ECS world; selecting
 // an object makes the trainer point at it (through the blend.inverse operation).
+#include <time.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -165,6 +167,11 @@ struct RunJob {
     options.cluster = cluster;
     options.auto_action = *action;
     options.skeleton_name = "trainer";
+    // Records count from now, in the devices' stream time (the world clock in virtual time).
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    options.time_origin_s = app.virtual_time ? runtime_app.world().clock().time_seconds()
+                                             : double(now.tv_sec) + double(now.tv_nsec) * 1e-9;
     auto session = demo::DemonstrationSession::open(options, *skeleton);
     if (!session) return session.error();
     return std::make_unique<DemonstrationFeature>(runtime_app.world(), runtime_app.devices(), std::move(*session));
