@@ -181,6 +181,31 @@ void DemonstrationFeature::handle_keys() {
     if (ImGui::IsKeyPressed(k.key, false)) queue(k.command);
 }
 
+// The segmentation parameters, edited in place; a change is stored in the cluster's settings.
+void DemonstrationFeature::draw_segmentation_editor() {
+  if (!ImGui::CollapsingHeader("Segmentation")) return;
+  demo::SegmentationOptions o = session_->segmentation();
+  bool changed = false;
+  changed |= ImGui::InputFloat("rest_speed (x arm/s)", &o.rest_speed, 0.01f, 0.05f, "%.3f");
+  changed |= ImGui::InputDouble("rest_min_s", &o.rest_min_s, 0.05, 0.25, "%.2f");
+  changed |= ImGui::InputDouble("min_duration_s", &o.min_duration_s, 0.1, 0.5, "%.2f");
+  changed |= ImGui::InputDouble("max_duration_s", &o.max_duration_s, 0.5, 2.0, "%.1f");
+  changed |= ImGui::InputDouble("max_hold_s", &o.max_hold_s, 0.1, 0.5, "%.2f");
+  changed |= ImGui::InputFloat("min_extent (x arm)", &o.min_extent, 0.01f, 0.05f, "%.3f");
+  changed |= ImGui::InputFloat("min_return", &o.min_return, 0.05f, 0.1f, "%.2f");
+  changed |= ImGui::InputFloat("max_pause", &o.max_pause, 0.05f, 0.1f, "%.2f");
+  changed |= ImGui::InputFloat("second_stroke", &o.second_stroke, 0.05f, 0.1f, "%.2f");
+  if (!changed) return;
+  // The strict loader validates ranges: a value it refuses is not applied (the panel says why).
+  auto valid = demo::segmentation_from_json(demo::to_json(o));
+  if (!valid) {
+    segmentation_error_ = valid.error().message;
+    return;
+  }
+  const Status stored = session_->set_segmentation(*valid);
+  segmentation_error_ = stored ? std::string() : stored.message();
+}
+
 void DemonstrationFeature::draw_panel() {
   handle_keys();
   if (!ImGui::Begin("Demonstration")) {
@@ -191,6 +216,7 @@ void DemonstrationFeature::draw_panel() {
   ImGui::Text("state: %s   cluster: %s (%zu examples)", demo::to_string(s.state()), s.cluster().c_str(),
               s.example_count());
   ImGui::TextWrapped("%s", s.message().c_str());
+  if (!segmentation_error_.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", segmentation_error_.c_str());
   if (const auto& c = s.candidate()) {
     ImGui::Text("candidate: %.2f s, stroke at %.2f s, direction (%.2f %.2f %.2f)", c->motion.duration(),
                 c->stroke_time_s, c->stroke.direction.x, c->stroke.direction.y, c->stroke.direction.z);
@@ -211,6 +237,7 @@ void DemonstrationFeature::draw_panel() {
     if (i % 4) ImGui::SameLine();
     if (ImGui::Button(kButtons[i].label)) queue(kButtons[i].command);
   }
+  draw_segmentation_editor();
   const auto& records = s.records();
   if (!records.empty()) {
     const demo::SegmentRecord& r = records.back();

@@ -63,6 +63,7 @@ class DemonstrationFeature {
   void send_feedback();
   void log_feedback(const char* command, const std::string& args);
   void handle_keys();
+  void draw_segmentation_editor();
 
   DeviceManager* devices_;
   std::unique_ptr<demo::DemonstrationSession> session_;
@@ -75,6 +76,7 @@ class DemonstrationFeature {
   uint64_t last_sample_ns_ = 0;
   std::optional<double> play_start_s_;       // the candidate plays from this time
   std::vector<std::string> feedback_log_;
+  std::string segmentation_error_;
 };
 
 }  // namespace dx::app
