@@ -55,7 +55,7 @@ case "${1:-}" in
     # Sanitizer build of the same tests. Leak checking stays off: the Vulkan loader and
     # Mesa keep process-lifetime allocations that LeakSanitizer would report.
     # -O1 keeps the sanitized tests fast enough for CI while keeping useful stack traces.
-    configure_and_build build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" -DDEIXIS_SANITIZE=ON -DDEIXIS_BUILD_BENCHMARKS=OFF
+    configure_and_build build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DDEIXIS_SANITIZE=ON -DDEIXIS_BUILD_BENCHMARKS=OFF
     (cd build-asan && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
        ctest --output-on-failure -j"$(nproc)" --timeout 900)
     ;;
