@@ -36,9 +36,11 @@ if ! installed; then
   command -v npm >/dev/null || unavailable "no 'npm' (Debian package npm)"
   mkdir -p "$dir"
   echo "gltf_validate: installing gltf-validator@$version into $dir" >&2
-  # A local prefix and cache: nothing goes to the global node_modules or ~/.npm.
+  # A local prefix and cache: nothing goes to the global node_modules or ~/.npm. Short network
+  # timeouts, so an offline machine gives up in about a minute instead of retrying for many.
   npm install --prefix "$dir" --cache "$dir/npm-cache" --no-save --no-audit --no-fund --no-update-notifier \
-      --loglevel=error "gltf-validator@$version" >&2 || unavailable "npm install gltf-validator@$version failed"
+      --fetch-timeout=30000 --fetch-retries=1 --loglevel=error "gltf-validator@$version" >&2 ||
+    unavailable "npm install gltf-validator@$version failed"
   installed || unavailable "npm did not install gltf-validator@$version into $dir"
 fi
 ((validate)) || exit 0

@@ -125,10 +125,22 @@ bool is_skin_joint(const Model& model, int joint) {
   return false;
 }
 
+// A node that may carry a skinned mesh without a validator warning: a root (else
+// NODE_SKINNED_MESH_NON_ROOT), at rest identity (else NODE_SKINNED_MESH_LOCAL_TRANSFORMS), without
+// children or a skin role, so leaving it unanimated (ANIMATION_CHANNEL_TARGET_NODE_SKIN) loses
+// no motion.
+bool can_hold_skinned_mesh(const Skeleton& skeleton, const Model& model, int joint) {
+  const Transform& rest = skeleton.rest_local[joint];
+  if (skeleton.parents[joint] != Skeleton::kNoParent || rest.translation != glm::vec3(0.0f) ||
+      rest.rotation != glm::quat(1.0f, 0.0f, 0.0f, 0.0f) || rest.scale != glm::vec3(1.0f))
+    return false;
+  if (std::find(skeleton.parents.begin(), skeleton.parents.end(), joint) != skeleton.parents.end()) return false;
+  return !is_skin_joint(model, joint);
+}
+
 // A rigid mesh goes on its joint's node when that node has none yet and the mesh sits exactly
-// there. A skinned mesh ignores its node's transform (glTF 2.0 spec, "Skins"), and the validator
-// warns when that node is animated or has a parent; so it goes on its joint's node only when that
-// node is a root and no skin's joint, else on a new root node.
+// there. A skinned mesh ignores its node's transform (glTF 2.0 spec, "Skins"): it goes on its
+// joint's node when can_hold_skinned_mesh, else on a new root node.
 Placement place_instances(const Skeleton& skeleton, const Model* model) {
   Placement out;
   out.holds_skinned_mesh.assign(skeleton.size(), false);
@@ -139,8 +151,7 @@ Placement place_instances(const Skeleton& skeleton, const Model* model) {
     const bool fits = instance.mesh >= 0 && size_t(instance.mesh) < model->meshes.size() && instance.joint >= 0 &&
                       size_t(instance.joint) < skeleton.size() && instance.local == glm::mat4(1.0f) &&
                       !has_mesh[instance.joint] &&
-                      (!skinned || (skeleton.parents[instance.joint] == Skeleton::kNoParent &&
-                                    !is_skin_joint(*model, instance.joint)));
+                      (!skinned || can_hold_skinned_mesh(skeleton, *model, instance.joint));
     out.on_joint_node.push_back(fits);
     if (!fits) continue;
     has_mesh[instance.joint] = true;

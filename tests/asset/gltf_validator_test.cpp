@@ -45,6 +45,18 @@ std::vector<std::string> gltf_files_in(const fs::path& dir) {
   return out;
 }
 
+// Without the package (or without node) the script says so and exits 77, which the tests below
+// turn into a skip; it never installs anything unless asked to.
+TEST(GltfValidateScript, MissingValidatorIsUnavailableNotAFailure) {
+  const auto dir = test::scratch_dir("validator_absent");
+  const auto result = test::run_command(quoted(std::string(DEIXIS_SOURCE_DIR) + "/tools/gltf_validate.sh") +
+                                        " --dir " + quoted((dir / "none").string()) + " x.glb");
+  EXPECT_EQ(result.exit_code, kUnavailable) << result.output;
+  EXPECT_NE(result.output.find("validator unavailable"), std::string::npos) << result.output;
+  EXPECT_FALSE(fs::exists(dir / "none"));
+  EXPECT_EQ(test::run_command(quoted(std::string(DEIXIS_SOURCE_DIR) + "/tools/gltf_validate.sh")).exit_code, 2);
+}
+
 class GltfValidator : public ::testing::Test {
  protected:
   void SetUp() override {
