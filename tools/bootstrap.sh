@@ -14,6 +14,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth twm xdotool assimp-testmodels
   python3-matplotlib
+  nodejs npm
 )
 
 install_missing_packages() {
@@ -51,6 +52,10 @@ case "${1:-}" in
   test)
     install_missing_packages
     configure_and_build build -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    # The Khronos glTF Validator for the GltfValidator tests (a local npm folder; they skip without it).
+    tools/gltf_validate.sh --dir build/tools/gltf-validator --install-only ||
+      echo "bootstrap: glTF validator unavailable; the GltfValidator tests will skip"
+    export DEIXIS_GLTF_VALIDATOR_DIR=$PWD/build/tools/gltf-validator
     (cd build && ctest --output-on-failure -j"$(nproc)" --timeout 600)
     # Sanitizer build of the same tests. Leak checking stays off: the Vulkan loader and
     # Mesa keep process-lifetime allocations that LeakSanitizer would report.
