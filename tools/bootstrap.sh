@@ -17,10 +17,17 @@ PACKAGES=(
   nodejs npm
 )
 
+# Installed as a package, or (npm) provided by another one: NodeSource's nodejs package ships
+# npm itself and conflicts with Debian's npm package, so asking apt for npm there would fail.
+package_present() {
+  dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed" && return 0
+  [ "$1" = npm ] && command -v npm >/dev/null 2>&1
+}
+
 install_missing_packages() {
   local missing=()
   for package in "${PACKAGES[@]}"; do
-    dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
+    package_present "$package" || missing+=("$package")
   done
   if ((${#missing[@]})); then
     echo "bootstrap: installing ${missing[*]}"
