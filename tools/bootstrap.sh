@@ -50,6 +50,9 @@ configure_and_build() {  # build-dir [cmake options...]
 export VK_DRIVER_FILES=${VK_DRIVER_FILES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}
 
 case "${1:-}" in
+  install)  # only the packages (what demo and test install first)
+    install_missing_packages
+    ;;
   demo)
     install_missing_packages
     configure_and_build build -DCMAKE_BUILD_TYPE=RelWithDebInfo
@@ -72,7 +75,7 @@ case "${1:-}" in
        ctest --output-on-failure -j"$(nproc)" --timeout 900)
     ;;
   *)
-    echo "usage: tools/bootstrap.sh demo|test" >&2
+    echo "usage: tools/bootstrap.sh demo|test|install" >&2
     exit 2
     ;;
 esac
