@@ -4,6 +4,7 @@
 // simulated vest's buttons=) or commands change the database. The database is checked with
 // the gesture library after every step.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -20,7 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 using test::run_deixis;
 
-const fs::path kDir = fs::temp_directory_path() / "deixis_demonstrate_cli_test";
+// One folder per process: ctest runs each test in its own process, in parallel.
+const fs::path kDir = fs::temp_directory_path() / ("deixis_demonstrate_cli_test_" + std::to_string(getpid()));
 const std::string kDefaultDb = std::string(DEIXIS_SOURCE_DIR) + "/content/gestures/default.db";
 // The demonstration: pointing right, middle height, far (the shipped example), looped.
 const std::string kClip = "point_right_middle_far";

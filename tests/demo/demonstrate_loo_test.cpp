@@ -4,6 +4,7 @@
 // every raise-up becomes one example, every wave is rejected with its reason, and `eval loo`
 // on the demonstrated cluster is compared with importing the clips directly.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -18,7 +19,8 @@ namespace {
 namespace fs = std::filesystem;
 using test::run_deixis;
 
-const fs::path kDir = fs::temp_directory_path() / "deixis_demonstrate_loo_test";
+// One folder per process: ctest runs each test in its own process, in parallel.
+const fs::path kDir = fs::temp_directory_path() / ("deixis_demonstrate_loo_test_" + std::to_string(getpid()));
 const fs::path kBandai = fs::path(DEIXIS_SHARED_DATA_DIR) / "bvh" / "bandai";
 
 std::string clip(const char* kind, int n) {

@@ -323,9 +323,9 @@ TEST(DeviceManager, CommandsReachTheDeviceAndUnknownOnesAreNotSupported) {
   ASSERT_FALSE(after.empty());
   EXPECT_NEAR(after.front().sample.data.orientation[3], 1.0f, 1e-3) << "the tared pose is identity";
 
-  const dx::CommandReply rumble = rig.devices.command(id, "rumble", "0.5");
-  EXPECT_EQ(rumble.result, DX_NOT_SUPPORTED);
-  EXPECT_EQ(rumble.reply, "command 'rumble' not supported (sim_device knows tare, set_rate)");
+  const dx::CommandReply unknown = rig.devices.command(id, "vibrate", "0.5");
+  EXPECT_EQ(unknown.result, DX_NOT_SUPPORTED);
+  EXPECT_EQ(unknown.reply, "command 'vibrate' not supported (sim_device knows tare, set_rate, leds, rumble)");
   const dx::CommandReply old = rig.devices.command(v1, "leds", "1 0 0 1");
   EXPECT_EQ(old.result, DX_NOT_SUPPORTED);
   EXPECT_EQ(old.reply, "device plugin 'fixture_v1_device' takes no commands (ABI 1)");

@@ -305,9 +305,16 @@ TEST(SimDevice, CommandsAndChannelsChanged) {
   EXPECT_EQ(device.command("set_rate", "500").result, DX_OK);
   EXPECT_TRUE(device.read_batch(samples).channels_changed);
   EXPECT_FLOAT_EQ(device.channels()[0].rate_hz, 500.0f);
-  const dx::CommandReply leds = device.command("leds", "1 0 0 1");
-  EXPECT_EQ(leds.result, DX_NOT_SUPPORTED);
-  EXPECT_NE(leds.reply.find("command 'leds' not supported"), std::string::npos) << leds.reply;
+  // The remote's feedback is acknowledged when well formed (the scripted buttons stand in for a
+  // Wii remote), refused with the reason otherwise; other commands are not supported.
+  EXPECT_EQ(device.command("leds", "1 0 0 1").result, DX_OK);
+  EXPECT_EQ(device.command("rumble", "0.2").result, DX_OK);
+  const dx::CommandReply bad = device.command("leds", "1 2");
+  EXPECT_EQ(bad.result, DX_INVALID_ARGUMENT);
+  EXPECT_NE(bad.reply.find("expected four 0/1 values"), std::string::npos) << bad.reply;
+  const dx::CommandReply unknown = device.command("vibrate", "");
+  EXPECT_EQ(unknown.result, DX_NOT_SUPPORTED);
+  EXPECT_NE(unknown.reply.find("command 'vibrate' not supported"), std::string::npos) << unknown.reply;
 }
 
 TEST(SimDevice, PresentFileGatesOpenAndPresence) {
