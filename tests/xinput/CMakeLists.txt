@@ -10,4 +10,7 @@ foreach(target deixis sim_device)
 endforeach()
 gtest_discover_tests(xinput_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT "VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json"
-                                TIMEOUT 300)
+                                TIMEOUT 300
+                                # One X server start at a time: two Xvfb -displayfd starting together
+                                # can race for the same display number (seen in CI: ":0" refused).
+                                RESOURCE_LOCK deixis_xvfb)
