@@ -2,6 +2,7 @@
 #include "deixis/plugin/plugin_host.hpp"
 
 #include <dlfcn.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cmath>
@@ -103,10 +104,29 @@ std::vector<std::string> split_colon_list(const char* text) {
   return parts;
 }
 
-std::string canonical_or_same(const std::string& path) {
+// Always an absolute path: dlopen() of a name without a slash would search LD_LIBRARY_PATH and
+// the system folders instead of the file the search path named.
+std::string canonical_or_absolute(const std::string& path) {
   std::error_code error;
   const fs::path canonical = fs::weakly_canonical(path, error);
-  return error ? path : canonical.string();
+  if (!error) return canonical.string();
+  const fs::path absolute = fs::absolute(path, error);
+  return error ? path : absolute.lexically_normal().string();
+}
+
+// Why a plugin file may not be loaded although it exists: anyone on the machine could have
+// replaced it (a world-writable file, or a world-writable folder without the sticky bit).
+std::string writable_by_anyone(const std::string& path) {
+  struct stat file {};
+  if (::stat(path.c_str(), &file) == 0 && (file.st_mode & S_IWOTH)) {
+    return "refused: the file is world-writable (chmod o-w " + path + ")";
+  }
+  const std::string folder = fs::path(path).parent_path().string();
+  struct stat dir {};
+  if (::stat(folder.c_str(), &dir) == 0 && (dir.st_mode & S_IWOTH) && !(dir.st_mode & S_ISVTX)) {
+    return "refused: its folder is world-writable (chmod o-w " + folder + ")";
+  }
+  return "";
 }
 
 }  // namespace
@@ -248,17 +268,35 @@ PluginHost::~PluginHost() { unload_all(); }
 std::vector<std::string> PluginHost::search_paths() const {
   std::vector<std::string> paths = options_.extra_paths;
   if (options_.use_environment) {
-    for (auto& part : split_colon_list(std::getenv("DEIXIS_PLUGIN_PATH"))) paths.push_back(part);
+    for (auto& part : split_colon_list(std::getenv("DEIXIS_PLUGIN_PATH"))) {
+      if (fs::path(part).is_absolute()) paths.push_back(part);
+    }
   }
-  if (options_.use_default_dir) {
-    const std::string base = options_.executable_dir.empty() ? "." : options_.executable_dir;
-    paths.push_back((fs::path(base) / "plugins").string());
+  // Never the current folder: without a known executable folder there is no built-in default.
+  if (has_default_dir()) {
+    paths.push_back((fs::path(options_.executable_dir) / "plugins").string());
   }
   return paths;
 }
 
+std::vector<std::string> PluginHost::ignored_environment_entries() const {
+  std::vector<std::string> ignored;
+  if (!options_.use_environment) return ignored;
+  for (auto& part : split_colon_list(std::getenv("DEIXIS_PLUGIN_PATH"))) {
+    if (!fs::path(part).is_absolute()) ignored.push_back(part);
+  }
+  return ignored;
+}
+
+bool PluginHost::has_default_dir() const {
+  return options_.use_default_dir && !options_.executable_dir.empty();
+}
+
 void PluginHost::report(const PluginRecord& record) const {
-  const std::string line = fmt::format("plugin {}: {}", record.path, record.reason);
+  warn(fmt::format("plugin {}: {}", record.path, record.reason));
+}
+
+void PluginHost::warn(const std::string& line) const {
   if (options_.on_error) {
     options_.on_error(line);
   } else {
@@ -304,7 +342,10 @@ Status PluginHost::scan_folder(const std::string& folder) {
 
 Status PluginHost::load_all() {
   const std::vector<std::string> paths = search_paths();
-  const size_t explicit_count = paths.size() - (options_.use_default_dir ? 1 : 0);
+  for (const std::string& entry : ignored_environment_entries()) {
+    warn(fmt::format("plugin path {} (DEIXIS_PLUGIN_PATH): ignored, not an absolute folder", entry));
+  }
+  const size_t explicit_count = paths.size() - (has_default_dir() ? 1 : 0);
   std::string errors;
   size_t readable = 0;
   for (size_t i = 0; i < paths.size(); ++i) {
@@ -326,7 +367,7 @@ Status PluginHost::load_all() {
 }
 
 const PluginRecord& PluginHost::load(const std::string& path_in) {
-  const std::string path = canonical_or_same(path_in);
+  const std::string path = canonical_or_absolute(path_in);
   for (auto& record : records_) {
     if (record.path == path && record.status == PluginStatus::Ok) return record;
   }
@@ -336,6 +377,7 @@ const PluginRecord& PluginHost::load(const std::string& path_in) {
   record.path = path;
   record.name = fs::path(path).stem().string();
 
+  if (std::string refusal = writable_by_anyone(path); !refusal.empty()) return fail(record, refusal);
   auto plugin = std::make_shared<LoadedPlugin>();
   dlerror();
   plugin->library = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);

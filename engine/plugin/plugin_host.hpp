@@ -14,7 +14,8 @@
 // fatal. See docs/devices.md for the engine/device layer (watchdog, reopen) above this.
 //
 // Search path, in order: the extra folders (--plugin-path), then DEIXIS_PLUGIN_PATH
-// (colon-separated), then the built-in <executable dir>/plugins. An entry may also name one
+// (colon-separated, absolute folders only), then the built-in <executable dir>/plugins; never
+// the current folder. An entry may also name one
 // .so file. Every *.so in a folder is loaded in file-name order with RTLD_NOW | RTLD_LOCAL.
 // A bad plugin gives one warning line "plugin <file>: <reason>" and is kept in plugins() with
 // status Failed; the host goes on without it.
@@ -154,15 +155,21 @@ class PluginHost {
   PluginHost(const PluginHost&) = delete;
   PluginHost& operator=(const PluginHost&) = delete;
 
-  // The folders/files searched, in order (after expanding the environment variable).
+  // The folders/files searched, in order (after expanding the environment variable). Only
+  // absolute DEIXIS_PLUGIN_PATH entries count (a relative one would depend on the current
+  // folder); the built-in folder only when the executable's folder is known.
   std::vector<std::string> search_paths() const;
+  // The DEIXIS_PLUGIN_PATH entries left out because they are relative (load_all warns of each).
+  std::vector<std::string> ignored_environment_entries() const;
 
   // Loads every plugin on the search path. Fails (naming the folder) when an explicitly given
   // folder cannot be read, or when no folder at all could be read; plugins found elsewhere are
   // still loaded. A bad plugin does not make this fail: it is listed with status Failed.
   Status load_all();
-  // Loads one file. Returns its record (status Ok or Failed with the reason); the reference
-  // stays valid until the next load or unload.
+  // Loads one file, by its absolute path. A file that anyone could have replaced (world-
+  // writable, or in a world-writable folder without the sticky bit) is refused with a warning.
+  // Returns its record (status Ok or Failed with the reason); the reference stays valid until
+  // the next load or unload.
   const PluginRecord& load(const std::string& path);
   // shutdown + dlclose of the plugin named `name`; its operations disappear.
   Status unload(std::string_view name);
@@ -200,6 +207,8 @@ class PluginHost {
 
  private:
   void report(const PluginRecord& record) const;
+  void warn(const std::string& line) const;
+  bool has_default_dir() const;
   PluginRecord& fail(PluginRecord& record, std::string reason);
   void drop_operations_of(const Context* owner);
   Status scan_folder(const std::string& folder);
