@@ -51,12 +51,6 @@ uintmax_t bytes_on_disk(const fs::path& recording) {
 class WindowInput : public ::testing::Test {
  protected:
   void SetUp() override {
-    // Opt-in until the flake is understood: in 2 of 4 full runs one of these tests failed (a
-    // second Xvfb refused as ":0" under parallel ctest; a key's release not seen in the trace).
-    const char* opt_in = std::getenv("DEIXIS_WINDOW_INPUT_TESTS");
-    if (!opt_in || std::string(opt_in) != "1")
-      GTEST_SKIP() << "real-input window tests are opt-in: set DEIXIS_WINDOW_INPUT_TESTS=1 (they flaked under "
-                      "parallel load; docs/CONTRIBUTING.md, Window tests)";
     if (!have_program("Xvfb")) GTEST_SKIP() << "Xvfb not installed (tools/bootstrap.sh installs xvfb)";
     if (!have_program("xdotool")) GTEST_SKIP() << "xdotool not installed (tools/bootstrap.sh installs it)";
     DEIXIS_REQUIRE_PLUGIN("sim_device");
@@ -97,8 +91,13 @@ class WindowInput : public ::testing::Test {
     const size_t before = trace_->count("event " + event);
     if (!input_->key_down(key)) return false;
     const bool seen = wait_until([&] { return trace_->count("event " + event) > before; }, kTimeout);
-    input_->key_up(key);
-    const bool released = wait_until([&] { return trace_->state(state) == "up"; }, kTimeout);
+    // A release that reaches the window between two frames can be lost to ImGui's per-frame
+    // sampling; sending it again is harmless (the key is up either way).
+    bool released = false;
+    for (int attempt = 0; attempt < 3 && !released; ++attempt) {
+      input_->key_up(key);
+      released = wait_until([&] { return trace_->state(state) == "up"; }, kTimeout / 3);
+    }
     return seen && released;
   }
 
