@@ -1,0 +1,25 @@
+#pragma once
+// Where the files a content file names may lie. A scenario shared by someone else must not make
+// the tool read /etc/passwd or ~/.ssh as a "model": every path inside a scenario is relative and
+// stays, after links are resolved, inside its content folder, as glTF URIs stay inside the
+// asset's folder.
+//
+// The content folder is the nearest folder at or above the scenario's own folder that holds the
+// marker file `deixis-content.txt` (content/ ships one, so content/scenarios/default.json may
+// name ../characters/trainer.glb); without a marker it is the scenario's own folder.
+#include <string>
+
+#include "deixis/core/error.hpp"
+
+namespace dx {
+
+constexpr const char* kContentRootMarker = "deixis-content.txt";
+
+// The content folder of a file at `file_path` (canonical, links resolved).
+std::string content_root_of(const std::string& file_path);
+
+// Checks `path` as written in the file at `file_path` (at JSON path `field`): relative, and
+// inside the content folder once resolved. The error names the file, the field and the folder.
+Status check_content_path(const std::string& file_path, const std::string& field, const std::string& path);
+
+}  // namespace dx
