@@ -23,6 +23,34 @@ if(DEIXIS_SANITIZE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
+# Fuzzing (issue 13, docs/CONTRIBUTING.md "Fuzzing"): the libFuzzer targets in tests/fuzz. Every
+# library is built with ASan, UBSan (a finding aborts) and libFuzzer's coverage instrumentation,
+# so build only the fuzz_* targets in such a build folder (tools/fuzz.sh does).
+option(DEIXIS_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(DEIXIS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DEIXIS_FUZZ=ON needs clang (libFuzzer comes with it), but the compilers are "
+                        "${CMAKE_C_COMPILER_ID}/${CMAKE_CXX_COMPILER_ID}: configure a fresh build folder with "
+                        "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ (Debian: clang libclang-rt-14-dev)")
+  endif()
+  if(NOT DEIXIS_BUILD_TESTS OR NOT DEIXIS_BUILD_PLUGINS)
+    message(FATAL_ERROR "DEIXIS_FUZZ=ON needs DEIXIS_BUILD_TESTS=ON and DEIXIS_BUILD_PLUGINS=ON "
+                        "(the targets live in tests/fuzz and fuzz the plugins' device codecs)")
+  endif()
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -fsanitize=fuzzer)
+  check_cxx_source_compiles("#include <cstddef>
+    #include <cstdint>
+    extern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }" DEIXIS_HAVE_LIBFUZZER)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  if(NOT DEIXIS_HAVE_LIBFUZZER)
+    message(FATAL_ERROR "DEIXIS_FUZZ=ON: clang cannot link -fsanitize=fuzzer "
+                        "(libclang_rt.fuzzer is missing; Debian 12: apt-get install libclang-rt-14-dev)")
+  endif()
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Everything the executable finds at run time sits next to it: bin/deixis, bin/plugins/, bin/shaders/.
 set(DEIXIS_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
 set(DEIXIS_PLUGIN_DIR ${DEIXIS_BIN_DIR}/plugins)

@@ -1,12 +1,13 @@
 # deixis_add_plugin(NAME SOURCES... [LIBS ...])
 # Plugins are shared libraries with hidden visibility and no GNU unique symbols, so that
-# RTLD_LOCAL really isolates them and dlclose really unloads them.
+# RTLD_LOCAL really isolates them and dlclose really unloads them (-fno-gnu-unique is GCC's;
+# clang never makes GNU unique symbols).
 function(deixis_add_plugin name)
   cmake_parse_arguments(P "" "OUTPUT_DIR" "SOURCES;LIBS" ${ARGN})
   add_library(${name} MODULE ${P_SOURCES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/plugins/include)
   target_link_libraries(${name} PRIVATE ${P_LIBS})
-  target_compile_options(${name} PRIVATE -fvisibility=hidden -fvisibility-inlines-hidden -fno-gnu-unique)
+  target_compile_options(${name} PRIVATE -fvisibility=hidden -fvisibility-inlines-hidden $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
   target_link_options(${name} PRIVATE -Wl,--no-undefined)
   if(NOT P_OUTPUT_DIR)
     set(P_OUTPUT_DIR ${DEIXIS_PLUGIN_DIR})

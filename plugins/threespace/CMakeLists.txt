@@ -4,6 +4,6 @@ add_library(deixis_threespace_codec STATIC codec.cpp)
 target_include_directories(deixis_threespace_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(deixis_threespace_codec PUBLIC deixis_device_kit)
 set_target_properties(deixis_threespace_codec PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_compile_options(deixis_threespace_codec PRIVATE -fvisibility=hidden -fvisibility-inlines-hidden -fno-gnu-unique)
+target_compile_options(deixis_threespace_codec PRIVATE -fvisibility=hidden -fvisibility-inlines-hidden $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
 
 deixis_add_device_plugin(threespace SOURCES threespace.cpp LIBS deixis_threespace_codec deixis_device_kit_serial)

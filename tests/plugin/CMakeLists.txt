@@ -23,7 +23,7 @@ endforeach()
 # notices.
 add_library(fixture_unresolved MODULE ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/unresolved.cpp)
 target_include_directories(fixture_unresolved PRIVATE ${PROJECT_SOURCE_DIR}/plugins/include)
-target_compile_options(fixture_unresolved PRIVATE -fvisibility=hidden -fno-gnu-unique)
+target_compile_options(fixture_unresolved PRIVATE -fvisibility=hidden $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
 set_target_properties(fixture_unresolved PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${DEIXIS_PLUGIN_FIXTURE_DIR})
 list(APPEND fixture_targets fixture_unresolved)
 

@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# Runs the libFuzzer targets of tests/fuzz (issue 13; docs/CONTRIBUTING.md "Fuzzing").
+#
+#   tools/fuzz.sh [TARGET] [--seconds S] [--runs N] [--build DIR] [--keep-corpus]
+#
+# TARGET: one target (gltf, bvh, ..., see --list); all of them when omitted. Each runs S
+# seconds (default 60), or N executions with --runs (a long run: --runs 10000000), over its seed
+# corpus: fuzz_seeds writes the seeds into DIR/fuzz-work/TARGET/corpus (with the saved inputs of
+# tests/fuzz/regressions/TARGET), so nothing committed grows; --keep-corpus goes on from the
+# corpus a previous run left there. The fuzz build folder (default build-fuzz: clang, ASan,
+# UBSan, -DDEIXIS_FUZZ=ON) is configured when missing and its fuzz targets built.
+#
+# A finding is a crash or sanitizer report, an input taking more than 1 s, or more than 2 GB of
+# memory; libFuzzer saves the input in DIR/fuzz-work/TARGET/findings/. Prints one line per
+# target (executions, executions/s, coverage) and exits 1 when any target had a finding,
+# 2 on bad usage.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# Inputs larger than this are never tried (the seeds are far smaller; SQLite files need room).
+declare -A MAX_LEN=(
+  [gltf]=65536 [bvh]=16384 [scenario]=16384 [vest]=4096 [orientation_csv]=8192
+  [dxrec]=65536 [gesture_db]=262144
+  [threespace]=4096 [slimevr]=4096 [glove5dt]=4096 [wiimote]=2048
+)
+TARGETS=(gltf bvh scenario vest orientation_csv dxrec gesture_db threespace slimevr glove5dt wiimote)
+
+usage() {
+  sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//' >&2
+  exit 2
+}
+
+target="" seconds=60 runs="" build=build-fuzz keep=0
+while (($#)); do
+  case "$1" in
+    --seconds) seconds=${2:?--seconds needs a value}; shift 2 ;;
+    --runs) runs=${2:?--runs needs a value}; shift 2 ;;
+    --build) build=${2:?--build needs a folder}; shift 2 ;;
+    --keep-corpus) keep=1; shift ;;
+    --list) printf '%s\n' "${TARGETS[@]}"; exit 0 ;;
+    -h|--help) usage ;;
+    -*) echo "fuzz.sh: unknown option $1" >&2; usage ;;
+    *) [ -z "$target" ] || usage; target=$1; shift ;;
+  esac
+done
+[[ "$seconds" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: --seconds $seconds is not a whole number" >&2; exit 2; }
+[[ -z "$runs" || "$runs" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: --runs $runs is not a whole number" >&2; exit 2; }
+if [ -n "$target" ]; then
+  [ -n "${MAX_LEN[$target]:-}" ] || { echo "fuzz.sh: no target '$target' (tools/fuzz.sh --list)" >&2; exit 2; }
+  selected=("$target")
+else
+  selected=("${TARGETS[@]}")
+fi
+
+configure_and_build() {
+  if [ ! -f "$build/build.ninja" ]; then
+    local launcher=()
+    command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+    cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+      -DCMAKE_CXX_COMPILER=clang++ -DDEIXIS_FUZZ=ON -DDEIXIS_BUILD_BENCHMARKS=OFF "${launcher[@]}" >/dev/null
+  fi
+  cmake --build "$build" -j"$(nproc)" --target fuzz_seeds "${selected[@]/#/fuzz_}"
+}
+
+# Seeds, plus every input that once was a finding, in a fresh work corpus.
+prepare_corpus() {  # target work
+  local corpus=$2/corpus
+  if ((keep == 0)) || [ ! -d "$corpus" ]; then
+    rm -rf "$corpus"
+    "$build/bin/fuzz/fuzz_seeds" "$2/seeds" "$1"
+    mkdir -p "$corpus"
+    cp "$2/seeds/$1/"* "$corpus/"
+    rm -rf "$2/seeds"
+    if [ -d "tests/fuzz/regressions/$1" ]; then
+      find "tests/fuzz/regressions/$1" -type f ! -name '.*' -exec cp {} "$corpus/" \;
+    fi
+  fi
+}
+
+# One target; prints its line and returns 1 on a finding.
+run_target() {  # target
+  local name=$1 work="$build/fuzz-work/$1"
+  mkdir -p "$work/findings" "$work/tmp"
+  prepare_corpus "$name" "$work"
+  local limit=(-max_total_time="$seconds")
+  [ -n "$runs" ] && limit=(-runs="$runs")
+  local status=0
+  touch "$work/started"
+  # TMPDIR: the entries' scratch files, and whatever a killed run leaves, stay in the work folder.
+  TMPDIR="$work/tmp" ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
+    UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
+    "$build/bin/fuzz/fuzz_$name" -max_len="${MAX_LEN[$name]}" -timeout=1 -rss_limit_mb=2048 \
+    "${limit[@]}" -print_final_stats=1 -artifact_prefix="$work/findings/" "$work/corpus" \
+    >"$work/log.txt" 2>&1 || status=$?
+  local executions per_second coverage features corpus_size
+  executions=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log.txt" | tail -1)
+  per_second=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$work/log.txt" | tail -1)
+  coverage=$(grep -o 'cov: [0-9]*' "$work/log.txt" | tail -1 | cut -d' ' -f2)
+  features=$(grep -o 'ft: [0-9]*' "$work/log.txt" | tail -1 | cut -d' ' -f2)
+  corpus_size=$(find "$work/corpus" -type f | wc -l)
+  printf '%-16s %12s %10s %8s %8s %8s  %s\n' "$name" "${executions:-?}" "${per_second:-?}" "${coverage:-?}" \
+    "${features:-?}" "$corpus_size" "$( ((status == 0)) && echo ok || echo "FINDING (exit $status)")"
+  if ((status != 0)); then
+    echo "  log: $work/log.txt" >&2
+    grep -m3 -E '^==[0-9]+==ERROR|runtime error|SUMMARY|ALARM|out-of-memory|deadly signal' "$work/log.txt" | sed 's/^/  /' >&2 || true
+    find "$work/findings" -type f -newer "$work/started" | sed 's/^/  saved: /' >&2
+    return 1
+  fi
+}
+
+configure_and_build
+printf '%-16s %12s %10s %8s %8s %8s  %s\n' target executions 'exec/s' cov ft corpus result
+failed=0
+for name in "${selected[@]}"; do
+  run_target "$name" || failed=1
+done
+if ((failed)); then
+  echo "fuzz.sh: findings above; fix the parser and add the input under tests/fuzz/regressions/<target>/" >&2
+fi
+exit "$failed"
