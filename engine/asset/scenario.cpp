@@ -1,5 +1,7 @@
 #include "deixis/asset/scenario.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -170,8 +172,64 @@ struct Reader {
     return !j.contains("selectable") || boolean(j["selectable"], path + "/selectable", o.selectable);
   }
 
+  bool step_type(const json& j, const std::string& path, SequenceStepType& t) {
+    std::string name;
+    if (!string(j, path, name)) return false;
+    for (SequenceStepType candidate : {SequenceStepType::kPoint, SequenceStepType::kCaption, SequenceStepType::kHold,
+                                       SequenceStepType::kWaitClick, SequenceStepType::kLookAtCamera,
+                                       SequenceStepType::kCamera}) {
+      if (name == sequence_step_type_name(candidate)) {
+        t = candidate;
+        return true;
+      }
+    }
+    return fail(path, "expected \"point\", \"caption\", \"hold\", \"wait_click\", \"look_at_camera\" or \"camera\", got \"" +
+                          name + "\"");
+  }
+
+  // Each type has its own keys; a key of another type is an unknown key.
+  bool step(const json& j, const std::string& path, SequenceStep& st) {
+    if (!j.is_object()) return fail(path, "expected an object");
+    if (!j.contains("type")) return fail(path + "/type", "missing");
+    if (!step_type(j["type"], path + "/type", st.type)) return false;
+    constexpr float kLongest = 600.0f;  // ten minutes: longer is a typo
+    switch (st.type) {
+      case SequenceStepType::kPoint:
+        return object(j, path, {"type", "object", "hold_s"}, {"object"}) &&
+               string(j["object"], path + "/object", st.object, false) &&
+               (!j.contains("hold_s") || number(j["hold_s"], path + "/hold_s", st.seconds, 0.0f, kLongest));
+      case SequenceStepType::kCaption:
+        return object(j, path, {"type", "text"}, {"text"}) && string(j["text"], path + "/text", st.text);
+      case SequenceStepType::kHold:
+      case SequenceStepType::kLookAtCamera:
+        if (!object(j, path, {"type", "seconds"}, {"seconds"}) ||
+            !number(j["seconds"], path + "/seconds", st.seconds, 0.0f, kLongest))
+          return false;
+        return st.seconds > 0.0f || fail(path + "/seconds", "must be more than 0");
+      case SequenceStepType::kWaitClick:
+        st.seconds = 1.0f;
+        return object(j, path, {"type", "offscreen_s"}) &&
+               (!j.contains("offscreen_s") || number(j["offscreen_s"], path + "/offscreen_s", st.seconds, 0.0f, kLongest));
+      case SequenceStepType::kCamera:
+        return object(j, path, {"type", "camera"}, {"camera"}) && string(j["camera"], path + "/camera", st.camera, false);
+    }
+    return fail(path, "unknown step type");
+  }
+
+  bool sequence(const json& j, const std::string& path, ScenarioSequence& q) {
+    if (!object(j, path, {"name", "steps"}, {"name", "steps"})) return false;
+    if (!string(j["name"], path + "/name", q.name, false)) return false;
+    if (!j["steps"].is_array() || j["steps"].empty()) return fail(path + "/steps", "expected a non-empty list");
+    for (size_t i = 0; i < j["steps"].size(); ++i) {
+      SequenceStep st;
+      if (!step(j["steps"][i], path + "/steps/" + std::to_string(i), st)) return false;
+      q.steps.push_back(std::move(st));
+    }
+    return true;
+  }
+
   bool scenario(const json& j, Scenario& s) {
-    if (!object(j, "", {"name", "description", "character", "cameras", "lights", "objects"},
+    if (!object(j, "", {"name", "description", "character", "cameras", "lights", "objects", "sequences"},
                 {"character", "cameras", "objects"}))
       return false;
     if (j.contains("name") && !string(j["name"], "/name", s.name)) return false;
@@ -190,9 +248,50 @@ struct Reader {
       if (!object_entry(j["objects"][i], "/objects/" + std::to_string(i), o)) return false;
       s.objects.push_back(std::move(o));
     }
+    if (!j.contains("sequences")) return true;
+    if (!j["sequences"].is_array()) return fail("/sequences", "expected a list");
+    for (size_t i = 0; i < j["sequences"].size(); ++i) {
+      ScenarioSequence q;
+      if (!sequence(j["sequences"][i], "/sequences/" + std::to_string(i), q)) return false;
+      s.sequences.push_back(std::move(q));
+    }
     return true;
   }
 };
+
+// Names that must be unique, and steps that must name an existing target or camera.
+Status check_names(const Scenario& scenario, const std::string& source) {
+  std::set<std::string> names;
+  for (size_t i = 0; i < scenario.cameras.size(); ++i)
+    if (!names.insert(scenario.cameras[i].name).second)
+      return make_error("{}: /cameras/{}/name: camera \"{}\" appears twice", source, i, scenario.cameras[i].name);
+  names.clear();
+  for (size_t i = 0; i < scenario.objects.size(); ++i)
+    if (!names.insert(scenario.objects[i].name).second)
+      return make_error("{}: /objects/{}/name: object \"{}\" appears twice", source, i, scenario.objects[i].name);
+  names.clear();
+  for (size_t i = 0; i < scenario.sequences.size(); ++i)
+    if (!names.insert(scenario.sequences[i].name).second)
+      return make_error("{}: /sequences/{}/name: sequence \"{}\" appears twice", source, i, scenario.sequences[i].name);
+  return {};
+}
+
+Status check_step_references(const Scenario& scenario, const std::string& source) {
+  for (size_t i = 0; i < scenario.sequences.size(); ++i) {
+    const auto& steps = scenario.sequences[i].steps;
+    for (size_t k = 0; k < steps.size(); ++k) {
+      const std::string path = fmt::format("{}: /sequences/{}/steps/{}", source, i, k);
+      if (steps[k].type == SequenceStepType::kPoint) {
+        const ScenarioObject* o = scenario.object(steps[k].object);
+        if (!o) return make_error("{}/object: no object \"{}\"", path, steps[k].object);
+        if (!o->selectable) return make_error("{}/object: \"{}\" is not selectable (scenery)", path, steps[k].object);
+      }
+      if (steps[k].type == SequenceStepType::kCamera && !scenario.camera(steps[k].camera))
+        return make_error("{}/camera: no camera \"{}\"", path, steps[k].camera);
+    }
+  }
+  return {};
+}
 
 // ---- Writing -----------------------------------------------------------------------------
 
@@ -238,6 +337,23 @@ ordered transform_out(const ScenarioTransform& t) {
   return {{"position", vec_out(t.position)}, {"rotation", vec_out(t.rotation_deg)}, {"scale", vec_out(t.scale)}};
 }
 
+ordered step_out(const SequenceStep& st) {
+  ordered j;
+  j["type"] = sequence_step_type_name(st.type);
+  switch (st.type) {
+    case SequenceStepType::kPoint:
+      j["object"] = st.object;
+      j["hold_s"] = number_out(st.seconds);
+      break;
+    case SequenceStepType::kCaption: j["text"] = st.text; break;
+    case SequenceStepType::kHold:
+    case SequenceStepType::kLookAtCamera: j["seconds"] = number_out(st.seconds); break;
+    case SequenceStepType::kWaitClick: j["offscreen_s"] = number_out(st.seconds); break;
+    case SequenceStepType::kCamera: j["camera"] = st.camera; break;
+  }
+  return j;
+}
+
 }  // namespace
 
 const char* scenario_shape_name(ScenarioShape shape) {
@@ -249,6 +365,18 @@ const char* scenario_shape_name(ScenarioShape shape) {
     case ScenarioShape::kMesh: return "mesh";
   }
   return "box";
+}
+
+const char* sequence_step_type_name(SequenceStepType type) {
+  switch (type) {
+    case SequenceStepType::kPoint: return "point";
+    case SequenceStepType::kCaption: return "caption";
+    case SequenceStepType::kHold: return "hold";
+    case SequenceStepType::kWaitClick: return "wait_click";
+    case SequenceStepType::kLookAtCamera: return "look_at_camera";
+    case SequenceStepType::kCamera: return "camera";
+  }
+  return "hold";
 }
 
 glm::quat ScenarioTransform::rotation() const {
@@ -285,24 +413,21 @@ std::string Scenario::resolve(const std::string& path) const {
   return (std::filesystem::path(source_path).parent_path() / p).lexically_normal().string();
 }
 
+const ScenarioSequence* Scenario::sequence(const std::string& sequence_name) const {
+  for (const auto& q : sequences)
+    if (q.name == sequence_name) return &q;
+  return nullptr;
+}
+
 bool Scenario::operator==(const Scenario& o) const {
   return name == o.name && description == o.description && character == o.character && cameras == o.cameras &&
-         lights == o.lights && objects == o.objects;
+         lights == o.lights && objects == o.objects && sequences == o.sequences;
 }
 
 Status Scenario::validate() const {
-  // Same checks as loading, by going through the JSON form.
+  // Same checks as loading (names and references included), by going through the JSON form.
   auto reparsed = parse_scenario(scenario_to_json(*this), source_path.empty() ? "scenario" : source_path);
   if (!reparsed) return reparsed.error();
-  const std::string src = source_path.empty() ? "scenario" : source_path;
-  std::set<std::string> names;
-  for (size_t i = 0; i < cameras.size(); ++i)
-    if (!names.insert(cameras[i].name).second)
-      return make_error("{}: /cameras/{}/name: camera \"{}\" appears twice", src, i, cameras[i].name);
-  names.clear();
-  for (size_t i = 0; i < objects.size(); ++i)
-    if (!names.insert(objects[i].name).second)
-      return make_error("{}: /objects/{}/name: object \"{}\" appears twice", src, i, objects[i].name);
   return {};
 }
 
@@ -319,14 +444,8 @@ Result<Scenario> parse_scenario(const std::string& text, const std::string& sour
   Scenario scenario;
   scenario.source_path = source;
   if (!reader.scenario(doc, scenario)) return *reader.error;
-  std::set<std::string> names;
-  for (size_t i = 0; i < scenario.cameras.size(); ++i)
-    if (!names.insert(scenario.cameras[i].name).second)
-      return make_error("{}: /cameras/{}/name: camera \"{}\" appears twice", source, i, scenario.cameras[i].name);
-  names.clear();
-  for (size_t i = 0; i < scenario.objects.size(); ++i)
-    if (!names.insert(scenario.objects[i].name).second)
-      return make_error("{}: /objects/{}/name: object \"{}\" appears twice", source, i, scenario.objects[i].name);
+  if (Status s = check_names(scenario, source); !s) return s.error();
+  if (Status s = check_step_references(scenario, source); !s) return s.error();
   return scenario;
 }
 
@@ -370,15 +489,38 @@ std::string scenario_to_json(const Scenario& s) {
     j["selectable"] = o.selectable;
     doc["objects"].push_back(std::move(j));
   }
+  doc["sequences"] = ordered::array();
+  for (const auto& q : s.sequences) {
+    ordered steps = ordered::array();
+    for (const auto& st : q.steps) steps.push_back(step_out(st));
+    doc["sequences"].push_back({{"name", q.name}, {"steps", std::move(steps)}});
+  }
   return compact_number_lists(doc.dump(2)) + "\n";
 }
 
 Status save_scenario(const std::string& path, const Scenario& scenario) {
   if (Status s = scenario.validate(); !s) return s;
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) return make_error("{}: cannot open for writing", path);
-  file << scenario_to_json(scenario);
-  if (!file) return make_error("{}: write failed", path);
+  // A temporary file in the same folder, renamed over the target: a failed write (full disk,
+  // no permission) never leaves a half-written scenario, and rename is atomic on one file system.
+  const std::string temporary = path + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
+    if (!file) return make_error("{}: cannot open for writing", path);
+    file << scenario_to_json(scenario);
+    file.flush();
+    if (!file) {
+      std::error_code ignored;
+      std::filesystem::remove(temporary, ignored);
+      return make_error("{}: write failed", path);
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    return make_error("{}: cannot replace the file: {}", path, ec.message());
+  }
   return {};
 }
 

@@ -1,6 +1,7 @@
 #pragma once
-// Scenario files (content/scenarios/*.json): where the trainer stands, the cameras, the lights
-// and the named objects it can point at. Format in docs/content.md.
+// Scenario files (content/scenarios/*.json): where the trainer stands, the cameras, the lights,
+// the named objects it can point at and the training sequences it performs. Format in
+// docs/content.md and docs/scenarios.md.
 //
 // Loading is strict: a missing required key, a wrong type or range, or an unknown key is an
 // error naming the file and the JSON path ("default.json: /objects/3/transform/position:
@@ -73,6 +74,31 @@ struct ScenarioObject {
   bool operator==(const ScenarioObject&) const = default;
 };
 
+// One step of a training sequence. Which fields count depends on the type (docs/scenarios.md):
+//   point           object (a selectable object); seconds: how long the stroke posture is held
+//   caption         text shown from this step on ("" clears it); takes no time
+//   hold            seconds (> 0) of standing still
+//   wait_click      waits for a click in the app; seconds: how long an offscreen render waits
+//   look_at_camera  seconds (> 0) of looking at the camera
+//   camera          camera: the scenario camera cut to; takes no time
+enum class SequenceStepType { kPoint, kCaption, kHold, kWaitClick, kLookAtCamera, kCamera };
+const char* sequence_step_type_name(SequenceStepType type);
+
+struct SequenceStep {
+  SequenceStepType type = SequenceStepType::kHold;
+  std::string object;   // point
+  std::string text;     // caption
+  std::string camera;   // camera
+  float seconds = 0.0f;  // hold, look_at_camera (> 0); point, wait_click (>= 0)
+  bool operator==(const SequenceStep&) const = default;
+};
+
+struct ScenarioSequence {
+  std::string name;  // unique among the scenario's sequences
+  std::vector<SequenceStep> steps;  // at least one
+  bool operator==(const ScenarioSequence&) const = default;
+};
+
 struct Scenario {
   std::string source_path;  // the file it was loaded from ("" when built in code); not saved
   std::string name;
@@ -81,13 +107,16 @@ struct Scenario {
   std::vector<ScenarioCamera> cameras;  // at least one; "default" is the one tools start with
   ScenarioLights lights;
   std::vector<ScenarioObject> objects;
+  std::vector<ScenarioSequence> sequences;
 
   const ScenarioCamera* camera(const std::string& name) const;
   const ScenarioObject* object(const std::string& name) const;
+  const ScenarioSequence* sequence(const std::string& name) const;
   // A path from the file (character model, mesh) made usable: relative paths are taken from the
   // scenario file's folder; absolute paths and scenarios without a source stay as they are.
   std::string resolve(const std::string& path) const;
-  // Checks what the loader checks (unique names, positive sizes, ranges); errors name the path.
+  // Checks what the loader checks (unique names, positive sizes, ranges, steps naming existing
+  // objects and cameras); errors name the path.
   Status validate() const;
   bool operator==(const Scenario& other) const;  // all fields except source_path
 };
@@ -96,6 +125,8 @@ Result<Scenario> load_scenario(const std::string& path);
 // Parses scenario JSON text; `source` names it in errors and is kept as source_path.
 Result<Scenario> parse_scenario(const std::string& text, const std::string& source);
 std::string scenario_to_json(const Scenario& scenario);
+// Validates, then writes a temporary file beside `path` and renames it over `path`: on any
+// failure the file at `path` is left as it was.
 Status save_scenario(const std::string& path, const Scenario& scenario);
 
 }  // namespace dx
