@@ -1,6 +1,7 @@
 #include "deixis/app/pointing_session.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <imgui.h>
@@ -34,6 +35,14 @@ ops::Ray ray_at(const ops::BlendOutcome& result, double t_s) {
   const ops::Ray& a = result.frame_rays[lo];
   const ops::Ray& b = result.frame_rays[hi];
   return {glm::mix(a.origin, b.origin, u), glm::normalize(glm::mix(a.direction, b.direction, u))};
+}
+
+// The yaw of the root joint against its rest rotation (+: towards +X, the character's left):
+// how far the body has turned in place.
+float body_yaw_deg(const Skeleton& skeleton, const Pose& pose) {
+  if (skeleton.size() == 0 || pose.local_rotations.empty()) return 0.0f;
+  const glm::vec3 forward = pose.local_rotations[0] * (glm::inverse(skeleton.rest_local[0].rotation) * glm::vec3(0, 0, 1));
+  return degrees(std::atan2(forward.x, forward.z));
 }
 
 }  // namespace
@@ -122,6 +131,8 @@ void PointingSession::solve(const render::ObjectDraw& target, const PointingChar
   ops::BlendRequest request;
   request.target = model_target_m * src.units_per_metre;
   request.frame_rays = true;
+  request.turn = options_.turn;
+  request.gaze = options_.gaze;
   auto result = client_for(src).solve(request);
   if (!result) return fail("error", result.error().message);
 
@@ -145,7 +156,9 @@ std::optional<Pose> PointingSession::pose(double time_s) {
   if (options_.hold_stroke) t = std::min(t, stroke_s);
   state_.played_s = t;
   // sample() clamps to the motion: after its end the trainer stays in the final (rest) frame.
-  return sample(result.motion, t);
+  Pose posed = sample(result.motion, t);
+  state_.posed_yaw_deg = body_yaw_deg(state_.source->skeleton(), posed);
+  return posed;
 }
 
 void PointingSession::draw_debug(render::DebugDraw& debug, const glm::mat4& transform) {
@@ -205,6 +218,8 @@ void PointingSession::draw_panel() {
     ImGui::Text("Blend error: %.1f mm / %.2f deg", r.blend_error_mm, r.blend_error_deg);
     ImGui::Text("Final error: %.4f mm / %.4f deg", r.final_error_mm, r.final_error_deg);
     ImGui::Text("Max correction: %.2f deg", r.max_correction_deg);
+    if (r.turn_deg != 0.0f) ImGui::Text("Turned: %.1f deg %s", std::fabs(r.turn_deg), r.turn_deg > 0.0f ? "left" : "right");
+    if (r.gaze_applied) ImGui::Text("Gaze: %.2f deg off%s", r.gaze_error_deg, r.gaze_limited ? " (neck limit)" : "");
     ImGui::Text("Solve: %.3f ms", r.solve_ms);
     if (ImGui::Button("Replay")) replay_requested_ = true;
   }
@@ -215,6 +230,10 @@ void PointingSession::draw_panel() {
   ImGui::SameLine();
   ImGui::Checkbox("Trajectory", &show_trajectory_);
   ImGui::Checkbox("Hold at stroke", &options_.hold_stroke);
+  // Both take effect at the next selection.
+  ImGui::Checkbox("Turn", &options_.turn);
+  ImGui::SameLine();
+  ImGui::Checkbox("Gaze", &options_.gaze);
   ImGui::End();
 }
 
@@ -240,10 +259,14 @@ nlohmann::ordered_json PointingSession::report_json() const {
   out["final_error_mm"] = r.final_error_mm;
   out["final_error_deg"] = r.final_error_deg;
   out["max_correction_deg"] = r.max_correction_deg;
+  out["turn_deg"] = r.turn_deg;
+  out["gaze"] = r.gaze_applied ? nlohmann::ordered_json{{"error_deg", r.gaze_error_deg}, {"limited", r.gaze_limited}}
+                               : nlohmann::ordered_json(nullptr);
   out["solve_ms"] = r.solve_ms;
   out["stroke_s"] = double(state_.source->stroke_frame()) / r.motion.frame_rate;
   out["duration_s"] = r.motion.duration();
   out["played_s"] = state_.played_s;
+  out["posed_yaw_deg"] = state_.posed_yaw_deg;
   if (state_.drawn)
     out["finger_ray_world"] = {{"origin", vec_json(state_.drawn_ray_world.origin)},
                                {"direction", vec_json(state_.drawn_ray_world.direction)}};

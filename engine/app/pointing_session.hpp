@@ -30,6 +30,8 @@ struct PointingOptions {
   std::string db_path;          // resolved path of the gesture database
   std::string cluster = "point";
   bool hold_stroke = false;     // stay in the stroke posture instead of returning to rest
+  bool turn = true;             // turn in place towards objects the examples do not cover
+  bool gaze = true;             // the head looks at the object around the stroke
 };
 
 // The character the session points with.
@@ -51,6 +53,7 @@ struct PointingState {
   double played_s = 0.0;                   // motion time at the last update
   ops::Ray drawn_ray_world;                // finger ray of the last drawn pose
   bool drawn = false;
+  float posed_yaw_deg = 0.0f;              // body yaw of the last pose() (the turn; + left)
 };
 
 class PointingSession {

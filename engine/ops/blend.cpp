@@ -92,6 +92,13 @@ struct BlendBuffers {
     o.motion = motion.to_motion("point");
     o.solve_ms = results.solve_ms;
     o.solve_cpu_ms = results.solve_cpu_ms;
+    o.turn_deg = results.turn_deg;
+    o.turn_pivot = to_glm(results.turn_pivot);
+    o.turn_stepped = results.turn_stepped != 0;
+    o.foot_slide_mm = results.foot_slide_mm;
+    o.gaze_applied = results.gaze_applied != 0;
+    o.gaze_error_deg = results.gaze_error_deg;
+    o.gaze_limited = results.gaze_limited != 0;
     return o;
   }
 };
@@ -153,6 +160,8 @@ dx_blend_inverse_args BlendClient::args_for(const BlendRequest& request) const {
   args.max_iterations = kMaxIterations;
   args.ik_solver = uint32_t(request.ik);
   args.cluster = cluster_;
+  args.turn = !request.turn ? DX_BLEND_TURN_OFF : request.turn_back ? DX_BLEND_TURN_AUTO : DX_BLEND_TURN_STAY;
+  args.gaze = request.gaze ? DX_BLEND_GAZE_ON : DX_BLEND_GAZE_OFF;
   return args;
 }
 

@@ -32,6 +32,11 @@ struct BlendRequest {
   float cone_half_angle_deg = 45.0f;
   IkChoice ik = IkChoice::Builtin;
   bool frame_rays = false;          // also the finger ray at every frame
+  // blend.inverse version 4 and later (older plugins neither turn nor look):
+  bool turn = false;                // turn in place towards targets outside the coverage (opt-in:
+                                    // coverage checks such as `demonstrate --target` keep their meaning)
+  bool turn_back = true;            // and back after the stroke
+  bool gaze = true;                 // the head looks at the target around the stroke
 };
 
 struct BlendIteration {
@@ -60,6 +65,13 @@ struct BlendOutcome {
   Motion motion;
   double solve_ms = 0.0;
   double solve_cpu_ms = 0.0;
+  float turn_deg = 0.0f;            // body yaw at the stroke (+: to the left); 0: no turn
+  glm::vec3 turn_pivot{0.0f};       // a point of the turn's vertical axis
+  bool turn_stepped = false;        // the feet stepped, planted (else the body pivoted on them)
+  float foot_slide_mm = 0.0f;       // largest horizontal drift of a planted foot during the turn
+  bool gaze_applied = false;
+  float gaze_error_deg = 0.0f;      // head forward to the target at the stroke
+  bool gaze_limited = false;        // the neck's limits stopped the head short
 
   bool ok() const { return status == DX_BLEND_OK; }
 };

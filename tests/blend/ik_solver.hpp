@@ -15,7 +15,7 @@ inline ArmIkSolver arm_ik(bool limits = false) {
     dx::ArmIkOutput out;
     dx::ArmIkJob job;
     job.chain = &*chain;
-    job.limits = limits ? dx::ArmLimits::humanoid() : dx::ArmLimits::unlimited();
+    job.limits = limits && !request.unlimited ? dx::ArmLimits::humanoid() : dx::ArmLimits::unlimited();
     job.local_rotations = request.local_rotations;
     job.root_translation = request.root_translation;
     job.goal_position = request.wrist_position;

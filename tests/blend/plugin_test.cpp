@@ -1,6 +1,7 @@
 // The blend.inverse operation through the C ABI and the plugin host.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -218,6 +219,50 @@ TEST(BlendInverseOperation, Version2FieldsMatchTheLibraryAndVersion1CallersStill
   EXPECT_FALSE(host->invoke("blend.inverse", &args, &v1.results).ok());
 }
 
+// Version 4: turning and gaze through the ABI; version-3 callers get neither.
+TEST(BlendInverseOperation, Version4TurnsAndLooksAndOlderCallersGetNeither) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  AbiCluster c;
+  auto prepared = prepare_cluster(c.data.skeleton, c.data.arm, c.data.pointers(), c.data.stroke_frame);
+  const glm::vec3 behind = prepared->shoulder_at_stroke + 2.0f * test::direction(170, 0);
+  c.args.target = {behind.x, behind.y, behind.z};
+  const size_t frames = c.data.motions[0].frame_count(), joints = c.data.skeleton.size();
+  auto host = host_with({"inverse_blending", "ik"});
+  ASSERT_EQ(host->find_operation("blend.inverse")->version, 4u);
+
+  AbiResults v4(frames, joints);
+  ASSERT_TRUE(host->invoke("blend.inverse", &c.args, &v4.results).ok());
+  EXPECT_EQ(v4.results.status, DX_BLEND_OK) << v4.results.reason;
+  EXPECT_GT(std::fabs(v4.results.turn_deg), 90.0f);
+  EXPECT_LT(v4.results.final_error_mm, 0.1f);
+  EXPECT_EQ(v4.results.gaze_applied, 1u);
+
+  dx_blend_inverse_args args = c.args;
+  args.turn = DX_BLEND_TURN_OFF;
+  AbiResults off(frames, joints);
+  ASSERT_TRUE(host->invoke("blend.inverse", &args, &off.results).ok());
+  EXPECT_EQ(off.results.status, DX_BLEND_INSUFFICIENT_EXAMPLES);
+  EXPECT_EQ(off.results.turn_deg, 0.0f);
+
+  // A version-3 caller: no turn (insufficient_examples as before), and its results struct ends before turn_deg.
+  args = c.args;
+  args.struct_size = DX_BLEND_INVERSE_ARGS_V3_SIZE;
+  args.turn = 77;  // beyond the caller's struct: never read
+  AbiResults v3(frames, joints);
+  v3.results.struct_size = DX_BLEND_INVERSE_RESULTS_V2_SIZE;
+  v3.results.turn_deg = -5.0f;
+  ASSERT_TRUE(host->invoke("blend.inverse", &args, &v3.results).ok());
+  EXPECT_EQ(v3.results.status, DX_BLEND_INSUFFICIENT_EXAMPLES);
+  EXPECT_EQ(v3.results.turn_deg, -5.0f);
+
+  args = c.args;
+  args.gaze = 9;
+  AbiResults bad(frames, joints);
+  const Status s = host->invoke("blend.inverse", &args, &bad.results);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("gaze 9"), std::string::npos) << s.message();
+}
+
 // blend.prepare / blend.release and blend.inverse's `cluster` handle (version 3).
 
 // blend.prepare's args from the cluster fields of blend.inverse's.
@@ -277,7 +322,7 @@ void expect_identical(const AbiResults& a, const AbiResults& b, const std::vecto
 TEST(BlendPrepare, HandleGivesTheSameResultsAsTheViews) {
   DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   auto host = host_with({"inverse_blending", "ik"});
-  ASSERT_EQ(host->find_operation("blend.inverse")->version, 3u);
+  ASSERT_GE(host->find_operation("blend.inverse")->version, 3u);
   AbiCluster c;
   const size_t frames = c.data.motions[0].frame_count(), joints = c.data.skeleton.size();
   dx_blend_prepare_results info{};

@@ -91,7 +91,9 @@ TEST(InverseBlending, BlendErrorIsThePlainBlendsMiss) {
 TEST(InverseBlending, OnlyTheArmChangesAndTheEndsStayTheBlend) {
   const Fixture f = make();
   const glm::vec3 target = f.cluster.shoulder_at_stroke + 1.5f * test::direction(-40, 0);
-  auto result = solve(f.cluster, target, test::with_ik());
+  SolveOptions options = test::with_ik();
+  options.gaze.enabled = false;  // the gaze turns neck and head (turn_gaze_test.cpp)
+  auto result = solve(f.cluster, target, options);
   ASSERT_TRUE(result.ok());
   Motion plain;
   BlendMotionJob blend{f.cluster.motions, result->weights, &plain};
@@ -141,7 +143,9 @@ TEST(InverseBlendingFailures, NoExampleTowardsTheTargetNamesTheDirection) {
   const Fixture f = make();
   // Every example points to the right or ahead; the far left and high has none.
   const glm::vec3 target = f.cluster.shoulder_at_stroke + 2.0f * test::direction(100, 50);
-  auto result = solve(f.cluster, target, test::with_ik());
+  SolveOptions options = test::with_ik();
+  options.turn.enabled = false;  // turning would bring the target in front of the examples
+  auto result = solve(f.cluster, target, options);
   ASSERT_TRUE(result.ok());
   EXPECT_EQ(result->status, SolveStatus::InsufficientExamples);
   EXPECT_NE(result->reason.find("left-high"), std::string::npos) << result->reason;

@@ -62,6 +62,77 @@ TEST(RunPointing, TheDrawnTrainerPointsAtTheSelectedObject) {
   EXPECT_LT(glm::length(to_target - along * direction), 0.002f) << "distance from the anchor to the drawn finger ray (m)";
 }
 
+// Distance (m) from `point` to the ray's half-line; also checks the point lies ahead of its origin.
+float ray_miss_m(const glm::vec3& origin, const glm::vec3& direction, const glm::vec3& point) {
+  const glm::vec3 to_point = point - origin;
+  const float along = glm::dot(to_point, glm::normalize(direction));
+  EXPECT_GT(along, 0.01f) << "the target is in front of the fingertip";
+  return glm::length(to_point - along * glm::normalize(direction));
+}
+
+TEST(RunPointing, TheTrainerTurnsToPointAtTheExitDoorBehindIt) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  const fs::path report = temp_path("exit_door.json");
+  fs::remove(report);
+  auto result = run_command(offscreen_run("--select exit_door --frames 40 --hold-stroke --report " + report.string()));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const nlohmann::json json = read_report(report);
+  ASSERT_FALSE(json.is_discarded()) << "report is JSON: " << report;
+  ASSERT_EQ(json.value("status", ""), "ok") << json.dump(2);
+  const float turn = json["turn_deg"].get<float>();
+  EXPECT_GT(std::fabs(turn), 45.0f) << "the door is behind the trainer";
+  // The drawn pose is turned (held at the stroke): the root's yaw animates, within the examples' own hip sway.
+  EXPECT_NEAR(json["posed_yaw_deg"].get<float>(), turn, 10.0f) << json.dump(2);
+  ASSERT_TRUE(json.contains("finger_ray_world")) << json.dump(2);
+  EXPECT_LT(ray_miss_m(vec(json["finger_ray_world"]["origin"]), vec(json["finger_ray_world"]["direction"]),
+                       vec(json["target_world"])),
+            0.002f);
+}
+
+// `deixis point` at every selectable object of the default scenario, as a user would.
+TEST(PointCommand, EveryObjectOfTheDefaultScenarioIsOk) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  std::ifstream in(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
+  const nlohmann::json scenario = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(scenario.is_discarded());
+  int objects = 0, turned = 0;
+  for (const nlohmann::json& object : scenario["objects"]) {
+    if (!object.value("selectable", true)) continue;
+    const std::string name = object.value("name", "");
+    auto result = test::run_deixis("point --target " + name + " --json");
+    const nlohmann::json json = nlohmann::json::parse(result.output, nullptr, false);
+    ASSERT_FALSE(json.is_discarded()) << name << ": " << result.output;
+    EXPECT_EQ(result.exit_code, 0) << name << ": " << result.output;
+    EXPECT_EQ(json.value("status", ""), "ok") << name << ": " << json.dump(2);
+    EXPECT_LT(json.value("final_error_mm", 1e9), 0.5) << name;
+    ++objects;
+    turned += json.value("turn_deg", 0.0) != 0.0;
+    if (name == "valve_wheel") {
+      EXPECT_EQ(json.value("turn_deg", -1.0), 0.0) << "in front: no turn";
+    }
+    if (name == "exit_door" || name == "fire_extinguisher") {
+      EXPECT_GT(std::fabs(json.value("turn_deg", 0.0)), 30.0) << name;
+    }
+  }
+  EXPECT_GE(objects, 10);
+  EXPECT_GE(turned, 2);
+}
+
+TEST(PointCommand, NoGestureToWriteSaysWhyAndWithTurningItIsWritten) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  const fs::path glb = temp_path("exit_door.glb");
+  fs::remove(glb);
+  auto refused = test::run_deixis("point --target exit_door --no-turn --out " + glb.string(), true);
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_NE(refused.output.find("no gesture to write: insufficient_examples"), std::string::npos) << refused.output;
+  EXPECT_EQ(refused.output.find("no frames"), std::string::npos) << refused.output;
+  EXPECT_FALSE(fs::exists(glb));
+  auto written = test::run_deixis("point --target exit_door --out " + glb.string(), true);
+  EXPECT_EQ(written.exit_code, 0) << written.output;
+  EXPECT_NE(written.output.find("turned"), std::string::npos) << written.output;
+  EXPECT_GT(fs::exists(glb) ? fs::file_size(glb) : 0u, 1000u);
+}
+
 TEST(RunPointing, TargetsOnBothSidesUseTheArmOnTheirSide) {
   DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   // The valve (+X) and the control panel (-X) stand on opposite sides of the trainer in the default scenario;

@@ -1,6 +1,6 @@
 // `deixis eval point|loo`: accuracy and speed of inverse blending (docs/inverse_blending.md);
 // `deixis eval vest` (eval_vest.cpp): the vest pipeline against ground truth (docs/vest.md).
-//   eval point [--db FILE] [--cluster NAME] [--targets N] [--seed S] [--ik SOLVER] [--json]
+//   eval point [--db FILE] [--cluster NAME] [--targets N] [--seed S] [--ik SOLVER] [--around] [--json]
 //       random targets in the arm's frontal workspace; errors, reachability, solve time.
 //   eval loo --db FILE --cluster NAME [--distance M] [--ik SOLVER] [--json]
 //       leave-one-out on the cluster's examples against four baselines.
@@ -78,6 +78,7 @@ struct EvalPointJob {
   std::string ik = "builtin";
   int targets = 1000;
   unsigned seed = 1;
+  bool around = false;  // targets at any azimuth (behind too): measures turning
   bool json = false;
 
   int Run(const AppContext& context) const {
@@ -89,15 +90,17 @@ struct EvalPointJob {
     const ops::BlendClient client(*setup->host, "eval point", s);
     ops::BlendRequest request;
     request.ik = setup->ik;
+    request.turn = true;  // as `point` and `run`: targets outside the coverage make the trainer turn
 
     const Workspace ws;
     const float side = s.arm == Arm::kLeft ? 1.0f : -1.0f;  // +X is the character's left
     std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> azimuth(-ws.azimuth_across_deg, ws.azimuth_out_deg);
+    std::uniform_real_distribution<float> azimuth(around ? -180.0f : -ws.azimuth_across_deg,
+                                                  around ? 180.0f : ws.azimuth_out_deg);
     std::uniform_real_distribution<float> elevation(ws.elevation_min_deg, ws.elevation_max_deg);
     std::uniform_real_distribution<float> distance(ws.distance_min_m, ws.distance_max_m);
     std::vector<double> final_mm, final_deg, blend_mm, iterations, solve_ms, solve_cpu_ms;
-    int reachable = 0;
+    int reachable = 0, turned = 0;
     std::map<std::string, int> failures;
     for (int i = 0; i < targets; ++i) {
       const float az = radians(side * azimuth(rng));
@@ -108,6 +111,7 @@ struct EvalPointJob {
       if (!r) return fail(r.error().message);
       solve_ms.push_back(r->solve_ms);
       solve_cpu_ms.push_back(r->solve_cpu_ms);
+      turned += r->turn_deg != 0.0f;
       if (!r->ok()) {
         ++failures[ops::blend_status_name(r->status)];
         continue;
@@ -120,6 +124,7 @@ struct EvalPointJob {
     }
     nlohmann::ordered_json out{{"targets", targets},
                                {"reachable", reachable},
+                               {"turned", turned},
                                {"final_error_mm", summary_json(summarize(final_mm))},
                                {"final_error_deg", summary_json(summarize(final_deg))},
                                {"blend_error_mm", summary_json(summarize(blend_mm))},
@@ -136,6 +141,7 @@ struct EvalPointJob {
       std::printf("%d targets, %d reachable (%.1f%%) with cluster %s (%zu examples, %s arm)\n", targets, reachable,
                   100.0 * reachable / targets, s.cluster.name.c_str(), s.motions.size(), arm_name(s.arm));
       for (const auto& [status, count] : failures) std::printf("  %s: %d\n", status.c_str(), count);
+      std::printf("  turned towards %d targets\n", turned);
       std::printf("  final error: median %.5f mm, p99 %.5f mm, max %.5f mm\n", fe.median, fe.p99, fe.max);
       std::printf("  solve time: median %.3f ms, p99 %.3f ms, max %.3f ms (CPU: median %.3f ms)\n", sm.median, sm.p99,
                   sm.max, cpu.median);
@@ -200,6 +206,7 @@ void setup_eval(CLI::App& root, AppContext& context) {
   p->add_option("--targets", point->targets, "Number of targets")->capture_default_str();
   p->add_option("--seed", point->seed, "Random seed")->capture_default_str();
   p->add_option("--ik", point->ik, "Arm IK: auto, builtin, limits or nolimits")->capture_default_str();
+  p->add_flag("--around", point->around, "Targets at any azimuth, behind too (the trainer turns)");
   p->add_flag("--json", point->json, "Print JSON");
   p->callback([point, &context] { context.exit_code = point->Run(context); });
 

@@ -3,7 +3,7 @@
 // "motion.mirror" for the other arm, "ik.arm" for --ik limits|nolimits); docs/inverse_blending.md.
 //   point (--scenario FILE --target OBJECT | --at X,Y,Z) [--db FILE] [--cluster NAME]
 //         [--arm auto|right|left] [--origin shoulder|eyes] [--cone DEG] [--ik SOLVER]
-//         [--json] [--out FILE.glb] [--render FILE.png]
+//         [--no-turn] [--stay-turned] [--no-gaze] [--json] [--out FILE.glb] [--render FILE.png]
 // Exit codes: 0 status ok, 1 unreachable / insufficient_examples / failure, 2 bad usage.
 #include <cmath>
 #include <cstdio>
@@ -37,6 +37,13 @@ namespace {
 using ops::BlendOutcome;
 using ops::ClusterSource;
 
+// The target in world space and the character's placement (model -> world).
+struct TargetInfo {
+  glm::vec3 world{0.0f};
+  glm::mat4 placement{1.0f};
+  std::string object;
+};
+
 struct PointJob {
   std::string scenario = "content/scenarios/default.json";
   std::string target;
@@ -51,10 +58,15 @@ struct PointJob {
   std::string out;
   std::string render;
   bool json = false;
+  bool no_turn = false;
+  bool stay_turned = false;
+  bool no_gaze = false;
   std::string executable_dir;              // where the default plugin folder is
   std::vector<std::string> plugin_paths;   // --plugin-path
 
   int Run() const;
+  void print_result(const BlendOutcome& result, const ClusterSource& source, const TargetInfo& target) const;
+  Status write_outputs(const ClusterSource& source, const BlendOutcome& result, const TargetInfo& target) const;
 };
 
 int fail(const std::string& message, int code = kExitFailed) {
@@ -73,13 +85,6 @@ Result<glm::vec3> parse_point(const std::string& text) {
     return make_error("--at '{}': expected X,Y,Z in metres, e.g. 0.5,1.4,2", text);
   return p;
 }
-
-// The target in world space and the character's placement (model -> world).
-struct TargetInfo {
-  glm::vec3 world{0.0f};
-  glm::mat4 placement{1.0f};
-  std::string object;
-};
 
 Result<TargetInfo> resolve_target(const PointJob& job) {
   TargetInfo info;
@@ -110,6 +115,13 @@ Result<TargetInfo> resolve_target(const PointJob& job) {
   return info;
 }
 
+// The head at the stroke: whether it looks at the target, how far off, whether the neck's
+// limits stopped it (null when the gaze is off or the skeleton has no head).
+nlohmann::ordered_json gaze_json(const BlendOutcome& r) {
+  if (!r.gaze_applied) return nullptr;
+  return {{"error_deg", r.gaze_error_deg}, {"limited", r.gaze_limited}};
+}
+
 nlohmann::ordered_json result_json(const BlendOutcome& r, const ClusterSource& source) {
   nlohmann::ordered_json weights = nlohmann::ordered_json::array();
   for (size_t i = 0; i < r.weights.size(); ++i)
@@ -126,6 +138,10 @@ nlohmann::ordered_json result_json(const BlendOutcome& r, const ClusterSource& s
           {"final_error_mm", r.final_error_mm},
           {"final_error_deg", r.final_error_deg},
           {"max_correction_deg", r.max_correction_deg},
+          {"turn_deg", r.turn_deg},
+          {"turn_stepped", r.turn_stepped},
+          {"foot_slide_mm", r.foot_slide_mm},
+          {"gaze", gaze_json(r)},
           {"solve_ms", r.solve_ms}};
 }
 
@@ -219,33 +235,61 @@ int PointJob::Run() const {
   request.eyes = origin == "eyes";
   request.cone_half_angle_deg = cone_deg;
   request.ik = *ik_choice;
+  request.turn = !no_turn;
+  request.turn_back = !stay_turned;
+  request.gaze = !no_gaze;
   auto result = ops::BlendClient(*host, "point", **source).solve(request);
   if (!result) return fail(result.error().message);
 
+  // The result first (the JSON is printed whatever the status), then the files it allows.
+  print_result(*result, **source, *target_info);
+  if (Status s = write_outputs(**source, *result, *target_info); !s) return fail(s.message());
+  return result->ok() ? kExitOk : kExitFailed;
+}
+
+void PointJob::print_result(const BlendOutcome& result, const ClusterSource& source, const TargetInfo& target) const {
+  if (json) {
+    std::printf("%s\n", result_json(result, source).dump(2).c_str());
+    return;
+  }
+  std::printf("%s with the %s arm (%s%s): %s\n", target.object.empty() ? "point" : ("point at " + target.object).c_str(),
+              arm_name(source.arm), source.cluster.name.c_str(), source.mirrored ? ", mirrored" : "",
+              ops::blend_status_name(result.status));
+  if (!result.reason.empty()) std::printf("  %s\n", result.reason.c_str());
+  if (result.turn_deg != 0.0f)
+    std::printf("  turned %.1f deg to the %s first (%s, planted feet drift at most %.1f mm)\n", std::fabs(result.turn_deg),
+                result.turn_deg > 0.0f ? "left" : "right", result.turn_stepped ? "stepping" : "pivoting on the feet",
+                result.foot_slide_mm);
+  std::printf("  weights:");
+  for (size_t i = 0; i < result.weights.size(); ++i)
+    if (result.weights[i] > 0.0f) std::printf(" %s=%.3f", source.example_names[i].c_str(), result.weights[i]);
+  std::printf("\n  iterations %d; blend error %.1f mm / %.2f deg; final error %.4f mm / %.4f deg; "
+              "max correction %.2f deg; %.3f ms\n",
+              result.iterations, result.blend_error_mm, result.blend_error_deg, result.final_error_mm,
+              result.final_error_deg, result.max_correction_deg, result.solve_ms);
+  if (result.gaze_applied)
+    std::printf("  gaze: %.2f deg off the target at the stroke%s\n", result.gaze_error_deg,
+                result.gaze_limited ? " (at the neck's limit)" : "");
+}
+
+Status PointJob::write_outputs(const ClusterSource& source, const BlendOutcome& result, const TargetInfo& target) const {
+  if (out.empty() && render.empty()) return {};
+  // No motion comes back when no example points near the target (and turning could not help).
+  if (result.motion.frame_count() == 0)
+    return make_error("{}: no gesture to {}: {}{}{}", !out.empty() ? "--out " + out : "--render " + render,
+                      !out.empty() ? "write" : "draw", ops::blend_status_name(result.status),
+                      result.reason.empty() ? "" : ": ", result.reason);
   if (!out.empty()) {
-    if (Status s = write_gesture(out, character, **source, *result); !s) return fail(s.message());
+    if (Status s = write_gesture(out, character, source, result); !s) return s;
   }
 #if DEIXIS_POINT_HAS_RENDER
   if (!render.empty()) {
-    if (Status s = render_stroke(*this, **source, *result, *target_info); !s) return fail("--render: " + s.message());
+    if (Status s = render_stroke(*this, source, result, target); !s) return make_error("--render: {}", s.message());
   }
+#else
+  (void)target;
 #endif
-  if (json) {
-    std::printf("%s\n", result_json(*result, **source).dump(2).c_str());
-  } else {
-    std::printf("%s with the %s arm (%s%s): %s\n", target_info->object.empty() ? "point" : ("point at " + target_info->object).c_str(),
-                arm_name((*source)->arm), (*source)->cluster.name.c_str(), (*source)->mirrored ? ", mirrored" : "",
-                ops::blend_status_name(result->status));
-    if (!result->reason.empty()) std::printf("  %s\n", result->reason.c_str());
-    std::printf("  weights:");
-    for (size_t i = 0; i < result->weights.size(); ++i)
-      if (result->weights[i] > 0.0f) std::printf(" %s=%.3f", (*source)->example_names[i].c_str(), result->weights[i]);
-    std::printf("\n  iterations %d; blend error %.1f mm / %.2f deg; final error %.4f mm / %.4f deg; "
-                "max correction %.2f deg; %.3f ms\n",
-                result->iterations, result->blend_error_mm, result->blend_error_deg, result->final_error_mm,
-                result->final_error_deg, result->max_correction_deg, result->solve_ms);
-  }
-  return result->ok() ? kExitOk : kExitFailed;
+  return {};
 }
 
 void setup_point(CLI::App& root, AppContext& context) {
@@ -263,6 +307,9 @@ void setup_point(CLI::App& root, AppContext& context) {
   cmd->add_option("--character", job->character, "Character whose meshes --out includes")->capture_default_str();
   cmd->add_option("--out", job->out, "Write the gesture as a glTF animation (.glb/.gltf)");
   cmd->add_option("--render", job->render, "Draw the stroke frame with cone and finger ray (PNG)");
+  cmd->add_flag("--no-turn", job->no_turn, "Never turn towards targets the examples do not cover");
+  cmd->add_flag("--stay-turned", job->stay_turned, "After a turn, stay facing the target (no turn back)");
+  cmd->add_flag("--no-gaze", job->no_gaze, "Keep the examples' own head motion (no looking at the target)");
   cmd->add_flag("--json", job->json, "Print the result as JSON");
   cmd->callback([job, &context] {
     job->executable_dir = context.executable_dir;

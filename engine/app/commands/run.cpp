@@ -116,8 +116,9 @@ struct RunJob {
     }
     std::unique_ptr<PointingFeature> pointing;
     if (!no_pointing) {
-      pointing = std::make_unique<PointingFeature>(
-          runtime_app, PointingOptions{resolve_content_path(db), cluster, hold_stroke});
+      PointingOptions options{resolve_content_path(db), cluster, hold_stroke};
+      options.turn = !demonstrate;  // demonstrating, a target out of coverage arms the recording instead
+      pointing = std::make_unique<PointingFeature>(runtime_app, options);
       if (!pointing->available())
         std::fprintf(stderr, "deixis: pointing unavailable: %s\n", pointing->load_error().c_str());
     }

@@ -361,7 +361,7 @@ typedef struct dx_mirror_result {
   uint32_t pair_count;            /* left/right joint pairs found */
 } dx_mirror_result;
 
-/* "blend.inverse" (plugins/inverse_blending, version 3): inverse blending of a pointing
+/* "blend.inverse" (plugins/inverse_blending, version 4): inverse blending of a pointing
  * gesture cluster towards a target (docs/inverse_blending.md). The examples are time-aligned
  * (equal frame counts, one stroke frame); the result is the synthesized motion, corrected by
  * IK at the stroke and faded, plus the weights and errors. Skeleton units throughout.
@@ -372,10 +372,21 @@ typedef struct dx_mirror_result {
  * Since 3, args.cluster may hold a prepared cluster ("blend.prepare"): the plugin then uses its
  * own copy, prepared once, and ignores skeleton, example_count, examples, stroke_frame, the
  * joint indices, tip_offset and hand_axis of the args. NULL: the cluster is read from the
- * views (copied and prepared on every call). */
+ * views (copied and prepared on every call).
+ * Since 4, the body turns in place towards targets outside the examples' coverage (args.turn,
+ * results.turn_deg) and the head looks at the target around the stroke (args.gaze); callers of
+ * version 3 and older get neither. */
 #define DX_BLEND_OK 0u
 #define DX_BLEND_UNREACHABLE 1u
 #define DX_BLEND_INSUFFICIENT_EXAMPLES 2u
+
+/* Turning (args.turn, since 4). */
+#define DX_BLEND_TURN_AUTO 0u     /* turn when the target is outside the coverage, turn back after */
+#define DX_BLEND_TURN_OFF 1u      /* never turn: such targets are insufficient_examples */
+#define DX_BLEND_TURN_STAY 2u     /* as AUTO, but stay turned after the stroke */
+/* Gaze (args.gaze, since 4). */
+#define DX_BLEND_GAZE_ON 0u       /* head (and eyes) look at the target around the stroke */
+#define DX_BLEND_GAZE_OFF 1u      /* the examples' own head motion only */
 
 /* The arm IK of the final correction and the weight iteration (args.ik_solver). */
 /* The arm IK is always "ik.arm" (version >= 2, found with dx_find_operation), keeping the
@@ -423,9 +434,13 @@ typedef struct dx_blend_inverse_args {
                                    * forearm->hand bone axis (what version-1 callers get) */
   /* since 3 */
   dx_blend_cluster cluster;       /* from blend.prepare, or NULL: read the views above */
+  /* since 4 */
+  uint32_t turn;                  /* DX_BLEND_TURN_* */
+  uint32_t gaze;                  /* DX_BLEND_GAZE_* */
 } dx_blend_inverse_args;
 #define DX_BLEND_INVERSE_ARGS_V1_SIZE offsetof(dx_blend_inverse_args, ik_solver)
 #define DX_BLEND_INVERSE_ARGS_V2_SIZE offsetof(dx_blend_inverse_args, cluster)
+#define DX_BLEND_INVERSE_ARGS_V3_SIZE offsetof(dx_blend_inverse_args, turn)
 
 typedef struct dx_blend_inverse_results {
   uint32_t struct_size;
@@ -450,8 +465,17 @@ typedef struct dx_blend_inverse_results {
   uint32_t history_count;         /* written: entries filled (min of iterations, capacity) */
   dx_ray* frame_rays;             /* caller-owned, motion.frame_capacity entries, may be NULL:
                                    * the finger ray at every frame of the synthesized motion */
+  /* since 4 */
+  float turn_deg;                 /* body yaw at the stroke about +Y (+: to the left); 0: no turn */
+  dx_vec3 turn_pivot;             /* a point of the turn's vertical axis, model space */
+  uint32_t turn_stepped;          /* nonzero: the feet stayed planted and stepped (else pivoted) */
+  float foot_slide_mm;            /* largest horizontal drift of a planted foot during the turn */
+  uint32_t gaze_applied;          /* nonzero: the head looks at the target at the stroke */
+  float gaze_error_deg;           /* head forward to the target direction at the stroke */
+  uint32_t gaze_limited;          /* nonzero: the neck's limits stopped the head short */
 } dx_blend_inverse_results;
 #define DX_BLEND_INVERSE_RESULTS_V1_SIZE offsetof(dx_blend_inverse_results, solve_cpu_ms)
+#define DX_BLEND_INVERSE_RESULTS_V2_SIZE offsetof(dx_blend_inverse_results, turn_deg)
 
 /* "blend.prepare" (plugins/inverse_blending, version 1, since blend.inverse version 3): checks
  * and prepares a cluster once (FK at the stroke, the example rays) for any number of

@@ -118,7 +118,11 @@ Status LeaveOneOutJob::Run() const {
     };
 
     {
-      const SolveOptions& o = options;
+      // The examples are compared as they are: no turn (every target lies on a real example's
+      // ray) and no gaze (the left-out example's own head motion is the reference).
+      SolveOptions o = options;
+      o.turn.enabled = false;
+      o.gaze.enabled = false;
       const auto start = std::chrono::steady_clock::now();
       auto r = solve(*rest, target, o);
       if (!r) return make_error("eval loo: example {}: {}", k, r.error().message);

@@ -1,4 +1,4 @@
-// The inverse_blending plugin module: registers "blend.inverse" (version 3), "blend.prepare",
+// The inverse_blending plugin module: registers "blend.inverse" (version 4), "blend.prepare",
 // "blend.release" and "blend.loo"
 // (plugins/include/deixis/plugin.h). The arm IK is the operation "ik.arm" (plugin ik, version
 // 2 or newer) of whichever plugin provides it, found with dx_find_operation at call time.
@@ -58,24 +58,19 @@ struct Cluster {
   }
 };
 
-// A cluster read from the views and prepared, with its own skeleton view (for ik.arm). It
-// points into itself: built in place, never moved.
-struct PreparedHandle {
-  Cluster cluster;
-  dx::blend::PreparedCluster prepared;
+// A skeleton view over a dx::Skeleton (which must outlive it). Points into itself: never moved.
+struct SkeletonViewData {
   std::vector<int32_t> parents;
   std::vector<dx_vec3> rest_translations, rest_scales;
   std::vector<dx_quat> rest_rotations;
   std::vector<const char*> joint_names;
   dx_skeleton_view view{};
 
-  PreparedHandle() = default;
-  PreparedHandle(const PreparedHandle&) = delete;
-  PreparedHandle& operator=(const PreparedHandle&) = delete;
+  SkeletonViewData() = default;
+  SkeletonViewData(const SkeletonViewData&) = delete;
+  SkeletonViewData& operator=(const SkeletonViewData&) = delete;
 
-  // The skeleton view over this handle's own copy of the skeleton.
-  void make_view() {
-    const dx::Skeleton& s = cluster.skeleton;
+  void make_view(const dx::Skeleton& s) {
     for (size_t j = 0; j < s.size(); ++j) {
       parents.push_back(s.parents[j]);
       rest_translations.push_back(to_dx(s.rest_local[j].translation));
@@ -85,6 +80,25 @@ struct PreparedHandle {
     }
     view = {uint32_t(s.size()), parents.data(), rest_translations.data(), rest_rotations.data(), rest_scales.data(),
             joint_names.data()};
+  }
+};
+
+// A cluster read from the views and prepared, with its own skeleton view (for ik.arm). It
+// points into itself: built in place, never moved.
+struct PreparedHandle {
+  Cluster cluster;
+  dx::blend::PreparedCluster prepared;
+  SkeletonViewData skeleton_view;
+  dx_skeleton_view view{};
+
+  PreparedHandle() = default;
+  PreparedHandle(const PreparedHandle&) = delete;
+  PreparedHandle& operator=(const PreparedHandle&) = delete;
+
+  // The skeleton view over this handle's own copy of the skeleton.
+  void make_view() {
+    skeleton_view.make_view(cluster.skeleton);
+    view = skeleton_view.view;
   }
 };
 
@@ -145,6 +159,12 @@ ArmIkSolver abi_ik_solver(const dx_operation_desc& op, const dx_skeleton_view& s
     dx_ik_arm_args args{};
     args.struct_size = sizeof(args);
     args.skeleton = skeleton;
+    // A request on another skeleton than the cluster's (a leg's chain: StepJob) brings its own view.
+    SkeletonViewData other;
+    if (request.skeleton && request.skeleton->size() != skeleton.joint_count) {
+      other.make_view(*request.skeleton);
+      args.skeleton = other.view;
+    }
     args.shoulder = request.arm.upper_arm;
     args.elbow = request.arm.forearm;
     args.wrist = request.arm.hand;
@@ -156,7 +176,7 @@ ArmIkSolver abi_ik_solver(const dx_operation_desc& op, const dx_skeleton_view& s
     args.keep_reference_swivel = 1;
     args.elbow_hinge = DX_IK_HINGE_REFERENCE;
     args.widen_limits_to_reference = 1;  // the blend of real examples is a posture the body takes
-    args.limits = limits ? nullptr : none.get();
+    args.limits = limits && !request.unlimited ? nullptr : none.get();
     dx_ik_arm_result result{};
     result.struct_size = sizeof(result);
     char error[256] = "";
@@ -224,9 +244,36 @@ void write_v2(const dx::blend::PreparedCluster& cluster, const dx::blend::SolveR
   }
 }
 
+// Since version 4: turning and gaze (args.turn, args.gaze); older callers get neither, as before.
+dx_result turn_and_gaze(const dx_blend_inverse_args& args, dx::blend::SolveOptions& options, std::string& error) {
+  const bool v4_args = args.struct_size >= sizeof(dx_blend_inverse_args);
+  options.turn.enabled = false;
+  options.gaze.enabled = false;
+  if (!v4_args) return DX_OK;
+  if (args.turn > DX_BLEND_TURN_STAY)
+    return error = "turn " + std::to_string(args.turn) + " is not DX_BLEND_TURN_AUTO, _OFF or _STAY", DX_INVALID_ARGUMENT;
+  if (args.gaze > DX_BLEND_GAZE_OFF)
+    return error = "gaze " + std::to_string(args.gaze) + " is not DX_BLEND_GAZE_ON or _OFF", DX_INVALID_ARGUMENT;
+  options.turn.enabled = args.turn != DX_BLEND_TURN_OFF;
+  options.turn.turn_back = args.turn != DX_BLEND_TURN_STAY;
+  options.gaze.enabled = args.gaze == DX_BLEND_GAZE_ON;
+  return DX_OK;
+}
+
+// The version-4 fields of the results.
+void write_v4(const dx::blend::SolveResult& r, dx_blend_inverse_results& results) {
+  results.turn_deg = r.turn_deg;
+  results.turn_pivot = to_dx(r.turn_pivot);
+  results.turn_stepped = r.stepped ? 1u : 0u;
+  results.foot_slide_mm = r.foot_slide_mm;
+  results.gaze_applied = r.gaze.applied ? 1u : 0u;
+  results.gaze_error_deg = r.gaze.error_deg;
+  results.gaze_limited = r.gaze.limited ? 1u : 0u;
+}
+
 struct BlendInverse {
   static constexpr const char* name = "blend.inverse";
-  static constexpr uint32_t version = 3;
+  static constexpr uint32_t version = 4;
   static constexpr size_t min_args_size = DX_BLEND_INVERSE_ARGS_V1_SIZE;
   static constexpr size_t min_results_size = DX_BLEND_INVERSE_RESULTS_V1_SIZE;
   using Args = dx_blend_inverse_args;
@@ -235,8 +282,9 @@ struct BlendInverse {
   static dx_result run(void* user_data, const Args& args, Results& results, std::string& error) {
     auto& state = *static_cast<PluginState*>(user_data);
     const bool v2_args = args.struct_size >= DX_BLEND_INVERSE_ARGS_V2_SIZE;
-    const bool v3_args = args.struct_size >= sizeof(Args);
-    const bool v2_results = results.struct_size >= sizeof(Results);
+    const bool v3_args = args.struct_size >= DX_BLEND_INVERSE_ARGS_V3_SIZE;
+    const bool v2_results = results.struct_size >= DX_BLEND_INVERSE_RESULTS_V2_SIZE;
+    const bool v4_results = results.struct_size >= sizeof(Results);
     // The prepared cluster: the caller's handle (since 3), or the views copied and prepared now.
     std::shared_ptr<const PreparedHandle> handle;
     std::unique_ptr<PreparedHandle> local;
@@ -261,6 +309,7 @@ struct BlendInverse {
     if (args.cone_half_angle_deg > 0.0f) options.cone_half_angle_deg = args.cone_half_angle_deg;
     if (args.max_iterations > 0) options.max_iterations = static_cast<int>(args.max_iterations);
     options.origin = args.origin == 1 ? dx::blend::ConeOrigin::Eyes : dx::blend::ConeOrigin::Shoulder;
+    if (dx_result r = turn_and_gaze(args, options, error); r != DX_OK) return r;
     const uint32_t ik_solver = v2_args ? args.ik_solver : DX_BLEND_IK_BUILTIN;
     if (dx_result r = choose_ik(state, name, ik_solver, skeleton, options.ik, error); r != DX_OK) return r;
     dx_motion_buffer& out = results.motion;
@@ -289,6 +338,7 @@ struct BlendInverse {
     results.max_correction_deg = r.max_correction_deg;
     results.solve_ms = static_cast<float>(r.solve_ms);
     if (v2_results) write_v2(prepared, r, results);
+    if (v4_results) write_v4(r, results);
     return DX_OK;
   }
 };

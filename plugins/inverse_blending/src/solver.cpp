@@ -7,6 +7,7 @@
 
 #include <time.h>
 
+#include "deixis/core/math.hpp"
 #include "deixis/core/quat.hpp"
 #include "deixis/inverse_blending/inverse_blending.hpp"
 
@@ -151,6 +152,21 @@ double thread_cpu_ms() {
 
 float to_mm(float units, const SolveOptions& options) { return units / options.units_per_metre * 1000.0f; }
 
+// The final error, measured on the synthesized motion itself by FK at the stroke (sets
+// final_ray and the final errors); returns the shoulder's position there.
+glm::vec3 measure_final_error(const PreparedCluster& cluster, const glm::vec3& target, const SolveOptions& options,
+                              SolveResult& result) {
+  std::vector<glm::mat4> model(cluster.skeleton->size());
+  LocalToModelJob fk{cluster.skeleton, result.motion.frame_rotations(cluster.stroke_frame),
+                     result.motion.root_translations[cluster.stroke_frame], nullptr, model};
+  fk.Run();
+  result.final_ray = pointer_ray(*cluster.skeleton, cluster.arm, model, cluster.tip_offset);
+  const PointingError after = pointing_error(result.final_ray, target);
+  result.final_error_mm = to_mm(after.distance, options);
+  result.final_error_deg = after.angle_deg;
+  return position_of(model[cluster.arm.upper_arm]);
+}
+
 }  // namespace
 
 void project_to_simplex(std::span<float> v, std::span<const char> support) {
@@ -213,6 +229,11 @@ Result<PreparedCluster> prepare_cluster(const Skeleton& skeleton, const ArmJoint
   }
   cluster.shoulder_at_stroke /= float(cluster.motions.size());
   cluster.head_at_stroke /= float(cluster.motions.size());
+  for (const Motion* m : cluster.motions) cluster.turn_pivot += m->root_translations[0];
+  cluster.turn_pivot /= float(cluster.motions.size());
+  cluster.turn_pivot.y = 0.0f;
+  cluster.gaze = find_gaze_joints(skeleton, arm);
+  cluster.steps = find_step_joints(skeleton);
   return cluster;
 }
 
@@ -263,20 +284,11 @@ SolveResult synthesize_with_weights(const PreparedCluster& cluster, const glm::v
     fade.Run();
   }
 
-  // The final error is measured on the synthesized motion itself, by FK.
-  std::vector<glm::mat4> model(cluster.skeleton->size());
-  LocalToModelJob fk{cluster.skeleton, result.motion.frame_rotations(cluster.stroke_frame),
-                     result.motion.root_translations[cluster.stroke_frame], nullptr, model};
-  fk.Run();
-  result.final_ray = pointer_ray(*cluster.skeleton, cluster.arm, model, cluster.tip_offset);
-  const PointingError after = pointing_error(result.final_ray, target);
-  result.final_error_mm = to_mm(after.distance, options);
-  result.final_error_deg = after.angle_deg;
+  const glm::vec3 shoulder = measure_final_error(cluster, target, options, result);
   if (no_solver) {
     result.status = SolveStatus::Unreachable;
     result.reason = std::string(kNoIkSolver);
   } else if (result.final_error_mm > options.tolerance_mm) {
-    const glm::vec3 shoulder = position_of(model[cluster.arm.upper_arm]);
     result.status = SolveStatus::Unreachable;
     result.reason = fmt::format(
         "target ({:.3f}, {:.3f}, {:.3f}) at {:.2f} m from the shoulder: the finger ray misses it by {:.1f} mm "
@@ -295,99 +307,108 @@ bool InverseBlendJob::Validate() const {
          std::isfinite(target.z);
 }
 
-bool InverseBlendJob::Run() const {
-  if (!Validate()) return false;
-  const auto start = std::chrono::steady_clock::now();
-  const double cpu_start = thread_cpu_ms();
-  const PreparedCluster& c = *cluster;
-  const size_t n = c.motions.size();
-  SolveResult& result = *out;
-  result = SolveResult{};
+namespace {
 
-  const bool eyes = options.origin == ConeOrigin::Eyes && c.arm.head >= 0;
-  const glm::vec3 apex = eyes ? c.head_at_stroke : c.shoulder_at_stroke;
-  result.cone_apex = apex;
-  auto finish = [&] {
-    result.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    result.solve_cpu_ms = thread_cpu_ms() - cpu_start;
-    return true;
-  };
-  if (glm::length(target - apex) < 1e-6f * options.units_per_metre) {
-    result.status = SolveStatus::Unreachable;
-    result.reason = "the target is at the pointing origin: no direction to point in";
-    result.weights.assign(n, 0.0f);
-    return finish();
-  }
-  const glm::vec3 axis = glm::normalize(target - apex);
-  result.cone_axis = axis;
-
-  // Too few examples near the target's direction: say which direction needs demonstrations.
-  // An example "points towards" the point its finger ray reaches at the target's distance
-  // from the apex; its wrist alone can sit far off the apex-target line (a raised hand near
-  // the shoulder points up while its wrist is level with the shoulder).
-  float nearest_deg = 180.0f;
+// The direction of every example at the target's distance from the apex: the point its finger
+// ray reaches there (an example "points towards" it; its wrist alone can sit far off the
+// apex-target line: a raised hand near the shoulder points up while its wrist is level with it).
+std::vector<glm::vec3> example_aims(const PreparedCluster& c, const glm::vec3& apex, const glm::vec3& target) {
   const float reach = glm::length(target - apex);
-  for (size_t i = 0; i < n; ++i) {
-    const glm::vec3 aim = c.stroke_ray[i].origin + reach * c.stroke_ray[i].direction - apex;
-    const glm::vec3 wrist = c.stroke_wrist[i] - apex;
-    for (const glm::vec3& v : {aim, wrist}) {
+  std::vector<glm::vec3> aims(c.motions.size());
+  for (size_t i = 0; i < aims.size(); ++i) aims[i] = c.stroke_ray[i].origin + reach * c.stroke_ray[i].direction;
+  return aims;
+}
+
+glm::vec3 cone_apex(const PreparedCluster& c, const SolveOptions& options) {
+  const bool eyes = options.origin == ConeOrigin::Eyes && c.arm.head >= 0;
+  return eyes ? c.head_at_stroke : c.shoulder_at_stroke;
+}
+
+// The cone's initial weights, or false with result set to insufficient_examples when no
+// example points near the target's direction.
+bool coverage_weights(const PreparedCluster& c, const glm::vec3& target, const SolveOptions& options,
+                      std::vector<float>& weights, SolveResult& result) {
+  const size_t n = c.motions.size();
+  const glm::vec3 apex = result.cone_apex;
+  const glm::vec3 axis = result.cone_axis;
+  const std::vector<glm::vec3> aims = example_aims(c, apex, target);
+  float nearest_deg = 180.0f;
+  for (size_t i = 0; i < n; ++i)
+    for (const glm::vec3& v : {aims[i] - apex, c.stroke_wrist[i] - apex}) {
       if (glm::length(v) < 1e-9f) continue;
       nearest_deg =
           std::min(nearest_deg, degrees(std::acos(std::clamp(glm::dot(glm::normalize(v), axis), -1.0f, 1.0f))));
     }
-  }
-  std::vector<float> weights(n, 0.0f);
+  weights.assign(n, 0.0f);
   ConeWeightsJob cone;
   cone.apex = apex;
   cone.target = target;
   cone.half_angle_deg = options.cone_half_angle_deg;
   cone.widen_step_deg = options.cone_widen_step_deg;
   cone.max_half_angle_deg = std::max(options.cone_max_half_angle_deg, options.cone_half_angle_deg);
-  std::vector<glm::vec3> aims(n);
-  for (size_t i = 0; i < n; ++i) aims[i] = c.stroke_ray[i].origin + reach * c.stroke_ray[i].direction;
   cone.positions = options.cone_points == ConePoints::Aim ? std::span<const glm::vec3>(aims)
                                                           : std::span<const glm::vec3>(c.stroke_wrist);
   cone.out_weights = weights;
   cone.out_half_angle_deg = &result.cone_half_angle_deg;
   cone.out_widened = &result.cone_widened;
   const bool any_inside = cone.Run();
-  if (nearest_deg > options.max_direction_gap_deg || !any_inside) {
-    const std::string label = direction_label(axis);
-    result.status = SolveStatus::InsufficientExamples;
-    result.reason = fmt::format(
-        "{}: no example within {:.0f} deg of the target direction (nearest at {:.0f} deg); demonstrate more "
-        "gestures towards {}",
-        label, options.max_direction_gap_deg, nearest_deg, label);
-    result.weights.assign(n, 0.0f);
-    return finish();
-  }
+  if (nearest_deg <= options.max_direction_gap_deg && any_inside) return true;
+  const std::string label = direction_label(axis);
+  result.status = SolveStatus::InsufficientExamples;
+  result.reason = fmt::format(
+      "{}: no example within {:.0f} deg of the target direction (nearest at {:.0f} deg); demonstrate more "
+      "gestures towards {}",
+      label, options.max_direction_gap_deg, nearest_deg, label);
+  result.weights.assign(n, 0.0f);
+  return false;
+}
+
+// The weight iteration: blend the stroke posture only; the whole motion is blended once.
+void iterate_weights(const PreparedCluster& c, const glm::vec3& target, const SolveOptions& options,
+                     std::vector<float>& weights, SolveResult& result) {
+  const size_t n = c.motions.size();
   std::vector<char> support(n);
   for (size_t i = 0; i < n; ++i) support[i] = weights[i] > 0.0f;
-
-  // The weight iteration: blend the stroke posture only; the whole motion is blended once.
-  if (options.iterate && options.apply_ik && options.ik) {
-    StrokeState state;
-    std::vector<glm::quat> ik_local;
-    for (int it = 0; it < options.max_iterations; ++it) {
-      blend_stroke(c, weights, state);
-      IterationRecord record;
-      const PointingError e = pointing_error(state.ray, target);
-      record.pointing_error_mm = to_mm(e.distance, options);
-      record.pointing_error_deg = e.angle_deg;
-      const WristGoal goal = aim_wrist(state, c.arm, target, options);
-      ik_local = state.local;
-      const ArmIkRequest request{c.skeleton, c.arm, state.root, ik_local, goal.position, goal.rotation};
-      options.ik(request);
-      record.posture_error_deg = posture_rms_deg(state.local, ik_local, c.arm);
-      std::vector<float> updated = weights;
-      update_weights(c, ik_local, updated, support, options.regularization);
-      for (size_t i = 0; i < n; ++i) record.weight_change += std::fabs(updated[i] - weights[i]);
-      weights = std::move(updated);
-      result.history.push_back(record);
-      ++result.iterations;
-      if (record.weight_change < options.weight_tolerance) break;
-    }
+  StrokeState state;
+  std::vector<glm::quat> ik_local;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    blend_stroke(c, weights, state);
+    IterationRecord record;
+    const PointingError e = pointing_error(state.ray, target);
+    record.pointing_error_mm = to_mm(e.distance, options);
+    record.pointing_error_deg = e.angle_deg;
+    const WristGoal goal = aim_wrist(state, c.arm, target, options);
+    ik_local = state.local;
+    const ArmIkRequest request{c.skeleton, c.arm, state.root, ik_local, goal.position, goal.rotation};
+    options.ik(request);
+    record.posture_error_deg = posture_rms_deg(state.local, ik_local, c.arm);
+    std::vector<float> updated = weights;
+    update_weights(c, ik_local, updated, support, options.regularization);
+    for (size_t i = 0; i < n; ++i) record.weight_change += std::fabs(updated[i] - weights[i]);
+    weights = std::move(updated);
+    result.history.push_back(record);
+    ++result.iterations;
+    if (record.weight_change < options.weight_tolerance) break;
   }
+}
+
+// Inverse blending towards `target` in the body's frame as the examples stand (no turn).
+void solve_in_place(const PreparedCluster& c, const glm::vec3& target, const SolveOptions& options,
+                    SolveResult& result) {
+  const size_t n = c.motions.size();
+  result = SolveResult{};
+  const glm::vec3 apex = cone_apex(c, options);
+  result.cone_apex = apex;
+  if (glm::length(target - apex) < 1e-6f * options.units_per_metre) {
+    result.status = SolveStatus::Unreachable;
+    result.reason = "the target is at the pointing origin: no direction to point in";
+    result.weights.assign(n, 0.0f);
+    return;
+  }
+  result.cone_axis = glm::normalize(target - apex);
+  std::vector<float> weights;
+  if (!coverage_weights(c, target, options, weights, result)) return;
+  if (options.iterate && options.apply_ik && options.ik) iterate_weights(c, target, options, weights, result);
 
   SolveResult final = synthesize_with_weights(c, target, weights, options);
   final.iterations = result.iterations;
@@ -400,7 +421,107 @@ bool InverseBlendJob::Run() const {
     final.reason = fmt::format("cone widened from {:.0f} to {:.0f} deg to find examples", options.cone_half_angle_deg,
                                final.cone_half_angle_deg);
   result = std::move(final);
-  return finish();
+}
+
+// The head looks at `target` (body frame) around the stroke of a synthesized motion.
+void look_at(const PreparedCluster& c, const glm::vec3& target, const SolveOptions& options, SolveResult& result) {
+  if (!options.gaze.enabled || !c.gaze.has_head() || result.motion.frame_count() == 0) return;
+  GazeJob gaze{c.skeleton, c.gaze, target, c.stroke_frame, options.gaze, &result.motion, &result.gaze};
+  gaze.Run();
+}
+
+float wrap_deg(float a) { return degrees(std::atan2(std::sin(radians(a)), std::cos(radians(a)))); }
+
+// The yaw that brings the target into the examples' coverage: halfway between the azimuth of
+// the example pointing nearest the target (the smallest turn) and the azimuth of the coverage's
+// centre (the mean of the examples' directions), so the cone holds several examples.
+float coverage_yaw(const PreparedCluster& c, const glm::vec3& target, const SolveOptions& options) {
+  const glm::vec3 apex = cone_apex(c, options);
+  const glm::vec3 seen = target - apex;
+  const float target_az = degrees(std::atan2(seen.x, seen.z));
+  glm::vec2 centre(0.0f);
+  float nearest_az = target_az, nearest_gap = 360.0f;
+  for (const glm::vec3& aim : example_aims(c, apex, target)) {
+    const glm::vec2 flat(aim.x - apex.x, aim.z - apex.z);
+    if (glm::length(flat) < 1e-9f) continue;
+    centre += glm::normalize(flat);
+    const float az = degrees(std::atan2(flat.x, flat.y));
+    if (std::fabs(wrap_deg(az - target_az)) < nearest_gap) {
+      nearest_gap = std::fabs(wrap_deg(az - target_az));
+      nearest_az = az;
+    }
+  }
+  if (glm::length(centre) < 1e-9f) return 0.0f;
+  const float centre_az = degrees(std::atan2(centre.x, centre.y));
+  const float goal_az = nearest_az + 0.5f * wrap_deg(centre_az - nearest_az);
+  return yaw_towards(c.turn_pivot, apex, target, goal_az);
+}
+
+// Turns the body so the target lies in the coverage, solves there and turns the result (motion,
+// cone, ray) back into the model frame; the final error is measured again on the turned motion.
+void solve_turned(const PreparedCluster& c, const glm::vec3& target, const SolveOptions& options, SolveResult& result) {
+  const float yaw = coverage_yaw(c, target, options);
+  if (std::fabs(yaw) < 1e-3f) return;
+  const glm::vec3 pivot = c.turn_pivot;
+  const glm::vec3 body_target = turn_point(target, pivot, -yaw);
+  SolveResult turned;
+  solve_in_place(c, body_target, options, turned);
+  if (turned.motion.frame_count() == 0) {  // still no examples there, or no direction to point in
+    result.reason += fmt::format("; turned by {:.0f} deg: {}", yaw, turned.reason);
+    return;
+  }
+  look_at(c, body_target, options, turned);
+  const float fps = turned.motion.frame_rate > 0.0f ? turned.motion.frame_rate : 30.0f;
+  const size_t settle = size_t(std::lround(options.turn.settle_s * fps));
+  const size_t last = turned.motion.frame_count() - 1;
+  const Motion unturned = turned.motion;
+  TurnJob turn{c.skeleton, pivot, yaw, c.stroke_frame > settle ? c.stroke_frame - settle : c.stroke_frame / 2,
+               std::min(c.stroke_frame + settle, last), options.turn.turn_back, &turned.motion};
+  turn.Run();
+  if (options.turn.step && c.steps.valid() && options.ik) {
+    StepJob step;
+    step.skeleton = c.skeleton;
+    step.joints = c.steps;
+    step.unturned = &unturned;
+    step.turn = &turn;
+    step.ik = options.ik;
+    step.lift = 0.05f * options.units_per_metre;
+    step.dip = 0.02f * options.units_per_metre;
+    step.motion = &turned.motion;
+    step.out_slide = &turned.foot_slide_mm;
+    turned.stepped = step.Run();
+    turned.foot_slide_mm = to_mm(turned.foot_slide_mm, options);
+  }
+  const glm::quat q = glm::angleAxis(radians(yaw), glm::vec3(0.0f, 1.0f, 0.0f));
+  turned.cone_apex = turn_point(turned.cone_apex, pivot, yaw);
+  turned.cone_axis = q * turned.cone_axis;
+  const glm::vec3 shoulder = measure_final_error(c, target, options, turned);
+  if (turned.status == SolveStatus::Ok && turned.final_error_mm > options.tolerance_mm) {
+    turned.status = SolveStatus::Unreachable;
+    turned.reason = fmt::format("after turning {:.0f} deg the finger ray misses the target by {:.1f} mm (shoulder {:.2f} m away)",
+                                yaw, turned.final_error_mm, glm::length(target - shoulder) / options.units_per_metre);
+  }
+  turned.turn_deg = yaw;
+  turned.turn_pivot = pivot;
+  result = std::move(turned);
+}
+
+}  // namespace
+
+bool InverseBlendJob::Run() const {
+  if (!Validate()) return false;
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = thread_cpu_ms();
+  SolveResult& result = *out;
+  solve_in_place(*cluster, target, options, result);
+  result.turn_pivot = cluster->turn_pivot;
+  if (options.turn.enabled && result.status == SolveStatus::InsufficientExamples)
+    solve_turned(*cluster, target, options, result);
+  else
+    look_at(*cluster, target, options, result);
+  result.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  result.solve_cpu_ms = thread_cpu_ms() - cpu_start;
+  return true;
 }
 
 Result<SolveResult> solve(const PreparedCluster& cluster, const glm::vec3& target, const SolveOptions& options) {

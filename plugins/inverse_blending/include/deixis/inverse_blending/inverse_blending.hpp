@@ -134,6 +134,7 @@ struct ArmIkRequest {
   std::span<glm::quat> local_rotations;  // in/out
   glm::vec3 wrist_position{0.0f};
   glm::quat wrist_rotation{1.0f, 0.0f, 0.0f, 0.0f};
+  bool unlimited = false;  // no joint limits whatever the solver's (a leg: StepJob)
 };
 struct ArmIkOutcome {
   bool reached = false;          // false: the closest posture was returned
@@ -173,6 +174,145 @@ struct CorrectionFadeJob {
 };
 
 // ---------------------------------------------------------------------------------------------
+// Turning (docs/inverse_blending.md, "Turning towards targets anywhere").
+
+// `p` turned by yaw_deg about the vertical (+Y) axis through `pivot`; + turns +Z towards +X
+// (the character's left).
+glm::vec3 turn_point(const glm::vec3& p, const glm::vec3& pivot, float yaw_deg);
+
+// The yaw (degrees) after which `target`, seen from `apex` carried along by the turn about
+// `pivot`, lies at azimuth `azimuth_deg` (atan2(x, z) of the direction, the character's frame).
+// Fixed-point iterations; the apex is off the axis, so the answer is not a plain difference.
+float yaw_towards(const glm::vec3& pivot, const glm::vec3& apex, const glm::vec3& target, float azimuth_deg);
+
+// Turns the whole body in place about the vertical axis through `pivot`: per frame the root
+// joints' local rotations and the root translation are turned by turn_deg * weight(frame).
+// The weight rises with smootherstep from 0 at frame 0 to 1 at turn_in_end, stays 1 up to
+// turn_out_start and, with turn_back, falls back to 0 at the last frame (else stays 1).
+struct TurnJob {
+  const Skeleton* skeleton = nullptr;  // input
+  glm::vec3 pivot{0.0f};               // input, model space (y is ignored)
+  float turn_deg = 0.0f;               // input
+  size_t turn_in_end = 0;              // input, frame; 0: the full turn from the first frame
+  size_t turn_out_start = 0;           // input, frame, >= turn_in_end
+  bool turn_back = true;               // input
+  Motion* motion = nullptr;            // in/out
+
+  bool Validate() const;
+  bool Run() const;
+  float weight(size_t frame) const;
+};
+
+// The legs that step during a turn (humanoid roles upperLeg, lowerLeg, foot; -1 when absent).
+struct LegJoints {
+  int upper = -1;
+  int lower = -1;
+  int foot = -1;
+  bool valid() const { return upper >= 0 && lower >= 0 && foot >= 0; }
+};
+struct StepJoints {
+  LegJoints legs[2];  // 0: left, 1: right
+  bool valid() const { return legs[0].valid() && legs[1].valid(); }
+};
+// Both legs with their three joints in a chain (upper -> lower -> foot), else invalid.
+StepJoints find_step_joints(const Skeleton& skeleton);
+
+// Keeps the feet of a turning body planted: run after a TurnJob on its motion. Each foot stays
+// where it stands (the unturned motion's foot turned by the yaw of its last step) and steps,
+// lifted, to its next place; steps alternate, the foot on the turn's side first, each at most
+// max_step_deg of turn, and a last step brings the other foot alongside. The legs are solved
+// by `ik` (unlimited: a leg is not an arm) and the hips dip a little while the feet are apart,
+// so a leg never has to be longer than it is; at the stroke (the turn complete) nothing changes.
+struct StepJob {
+  const Skeleton* skeleton = nullptr;  // input
+  StepJoints joints;                   // input
+  const Motion* unturned = nullptr;    // input: the motion before the TurnJob
+  const TurnJob* turn = nullptr;       // input: the turn applied (pivot, angle, weights)
+  ArmIkSolver ik;                      // input
+  float max_step_deg = 45.0f;          // input
+  float lift = 0.05f;                  // input, skeleton units: the stepping foot's height
+  float dip = 0.02f;                   // input, skeleton units: the hips' dip while stepping
+  Motion* motion = nullptr;            // in/out: the turned motion
+  float* out_slide = nullptr;          // output, may be null: the largest horizontal drift of a planted foot
+
+  bool Validate() const;
+  bool Run() const;
+};
+
+struct TurnOptions {
+  bool enabled = true;    // turn when the target lies outside the examples' coverage
+  bool turn_back = true;  // turn back to the front after the stroke
+  bool step = true;       // feet planted, stepping (StepJob) when the skeleton has legs; else a pivot
+  float settle_s = 0.25f; // the turn ends this long before the stroke; the turn back starts this long after
+};
+
+// ---------------------------------------------------------------------------------------------
+// Gaze (docs/inverse_blending.md, "Gaze").
+
+// Joints that look at the target (-1 when absent). Never an ancestor of the pointing arm, so
+// the gaze cannot move the finger ray.
+struct GazeJoints {
+  int neck = -1;
+  int head = -1;
+  int left_eye = -1;
+  int right_eye = -1;
+  int chest = -1;                                  // the neck's (or head's) parent: the limits' frame
+  glm::quat chest_rest_rotation{1.0f, 0.0f, 0.0f, 0.0f};  // its model rotation at rest
+  glm::vec3 head_forward_local{0.0f, 0.0f, 1.0f};  // the model's +Z at rest, in the head's frame
+  glm::vec3 eye_forward_local[2]{{0, 0, 1}, {0, 0, 1}};
+
+  bool has_head() const { return head >= 0; }
+};
+// The head is arm.head or the humanoid "head"; the neck the humanoid "neck" or the head's
+// parent; the eyes the humanoid "leftEye" / "rightEye" (children of the head).
+GazeJoints find_gaze_joints(const Skeleton& skeleton, const ArmJoints& arm);
+
+// Neck and head together, relative to the chest (the neck's parent), degrees. Head turning is
+// about 70-80 deg each side, flexion 50, extension 40-60 in adults; the eyes 30 more.
+struct GazeLimits {
+  float yaw_deg = 70.0f;
+  float up_deg = 40.0f;
+  float down_deg = 50.0f;
+  float eye_deg = 30.0f;
+  float neck_share = 0.4f;  // of the head's rotation, taken by the neck
+};
+
+struct GazeOptions {
+  bool enabled = true;
+  GazeLimits limits;
+  float hold_before_s = 0.1f;  // looking exactly at the target on [stroke - before, stroke + after]
+  float hold_after_s = 0.3f;
+  float fade_in_s = 0.5f;      // then faded with smootherstep into the examples' own head motion
+  float fade_out_s = 0.5f;
+};
+
+struct GazeOutcome {
+  bool applied = false;
+  float error_deg = 0.0f;       // head forward to the target direction at the stroke
+  float correction_deg = 0.0f;  // the head's rotation by the gaze at the stroke
+  bool limited = false;         // the target lies beyond the neck's limits
+};
+
+// Makes the head (and eyes) look at `target` around the stroke: the rotation that turns the
+// head's forward axis onto the target direction (clamped to the limits, relative to the chest)
+// is computed at the stroke, shared between neck and head, and faded like the IK correction.
+struct GazeJob {
+  const Skeleton* skeleton = nullptr;  // input
+  GazeJoints joints;                   // input
+  glm::vec3 target{0.0f};              // input, model space
+  size_t stroke_frame = 0;             // input
+  GazeOptions options;                 // input
+  Motion* motion = nullptr;            // in/out
+  GazeOutcome* out = nullptr;          // output, may be null
+
+  bool Validate() const;
+  bool Run() const;
+};
+
+// Head forward in model space for the model matrices `model`.
+glm::vec3 head_forward(const GazeJoints& joints, std::span<const glm::mat4> model);
+
+// ---------------------------------------------------------------------------------------------
 // The cluster and the solver.
 
 // A cluster prepared for solving: motions time-aligned (equal frame counts, one stroke frame),
@@ -189,6 +329,9 @@ struct PreparedCluster {
   glm::vec3 shoulder_at_stroke{0.0f};       // mean over the examples: the default cone apex
   glm::vec3 head_at_stroke{0.0f};           // mean head position (the "eyes" apex)
   float tip_offset = -1.0f;                 // as given to prepare_cluster
+  glm::vec3 turn_pivot{0.0f};               // mean root position at frame 0, on the ground (y = 0)
+  GazeJoints gaze;                          // found by find_gaze_joints
+  StepJoints steps;                         // found by find_step_joints
 };
 
 // Checks the skeleton, the arm, equal frame counts and the stroke frame; runs FK at the stroke.
@@ -234,6 +377,8 @@ struct SolveOptions {
   bool iterate = true;              // false: cone weights + final IK only
   bool apply_ik = true;             // false: plain blend, no final correction
   ArmIkSolver ik;                   // required when apply_ik (see kNoIkSolver)
+  TurnOptions turn;                 // solve() turns towards targets outside the coverage
+  GazeOptions gaze;                 // solve() makes the head look at the target
 };
 
 enum class SolveStatus { Ok, Unreachable, InsufficientExamples };
@@ -265,6 +410,11 @@ struct SolveResult {
   Motion motion;                    // the synthesized gesture
   double solve_ms = 0.0;             // wall clock
   double solve_cpu_ms = 0.0;         // this thread's CPU time (robust on a loaded machine)
+  float turn_deg = 0.0f;            // body yaw at the stroke (+: to the left), 0 when no turn
+  glm::vec3 turn_pivot{0.0f};       // the vertical axis of the turn
+  bool stepped = false;             // the feet stepped (else the body pivoted on them)
+  float foot_slide_mm = 0.0f;       // largest horizontal drift of a planted foot during the turn
+  GazeOutcome gaze;
 };
 
 // Synthesizes the gesture towards `target` (model space, skeleton units). An invalid cluster
@@ -282,7 +432,8 @@ Result<SolveResult> solve(const PreparedCluster& cluster, const glm::vec3& targe
                           const SolveOptions& options = {});
 
 // Blends the whole motion with fixed `weights` and, when options.apply_ik, applies the final
-// aim + IK + fade exactly as solve() does (no cone, no iteration). The baselines use it.
+// aim + IK + fade exactly as solve() does (no cone, no iteration, no turn, no gaze). The
+// baselines use it.
 SolveResult synthesize_with_weights(const PreparedCluster& cluster, const glm::vec3& target,
                                     std::span<const float> weights, const SolveOptions& options);
 
