@@ -64,20 +64,37 @@ void TrackerHub::receive(std::span<const uint8_t> datagram, const Endpoint& from
     ++counters_.unknown_sender;  // it re-handshakes once it misses our heartbeats for 3 s
     return;
   }
-  // UDPDevice.isNextPacket: 0 always passes (the firmware's first packet after boot and its
-  // handshake carry 0); any other number must be above the last one.
-  if (packet.header.number != 0) {
-    if (packet.header.number <= tracker->last_number) {
-      ++counters_.reordered;
-      counters_.last_error = "from " + tracker_name(*tracker) + ": packet " + std::to_string(packet.header.number) +
-                             " not after " + std::to_string(tracker->last_number) + " (reordered or duplicate)";
-      return;
-    }
-    tracker->last_number = packet.header.number;
-  }
+  if (packet.header.number != 0 && !accept_number(*tracker, packet.header.number)) return;
   tracker->last_packet_ns = now_ns;
   tracker->stalled = false;
   handle_packet(*tracker, packet, now_ns, samples, replies);
+}
+
+// UDPDevice.isNextPacket: 0 always passes (the firmware's first packet after boot and its
+// handshake carry 0); any other number must be above the last one. Unlike the server, a run of
+// kResyncAfterPackets increasing numbers below the last one resynchronises: the protocol has
+// no checksum of its own, so one datagram whose number was corrupted upwards would otherwise
+// silence its tracker until it handshakes again (never, while it hears our heartbeats).
+bool TrackerHub::accept_number(Tracker& tracker, uint64_t number) {
+  if (number > tracker.last_number) {
+    tracker.last_number = number;
+    tracker.rejected_run = 0;
+    return true;
+  }
+  const bool run = tracker.rejected_run > 0 && number > tracker.last_rejected;
+  tracker.rejected_run = run ? tracker.rejected_run + 1 : 1;
+  tracker.last_rejected = number;
+  if (tracker.rejected_run >= kResyncAfterPackets) {
+    counters_.last_error = "from " + tracker_name(tracker) + ": numbering resumed at packet " + std::to_string(number) +
+                           " (the last accepted, " + std::to_string(tracker.last_number) + ", was corrupt)";
+    tracker.last_number = number;
+    tracker.rejected_run = 0;
+    return true;
+  }
+  ++counters_.reordered;
+  counters_.last_error = "from " + tracker_name(tracker) + ": packet " + std::to_string(number) + " not after " +
+                         std::to_string(tracker.last_number) + " (reordered or duplicate)";
+  return false;
 }
 
 void TrackerHub::handle_handshake(const Handshake& handshake, const Endpoint& from, uint64_t now_ns,
@@ -91,6 +108,7 @@ void TrackerHub::handle_handshake(const Handshake& handshake, const Endpoint& fr
   by_endpoint_[from] = handshake.mac;  // an address reused by another board now names this one
   tracker.handshake = handshake;
   tracker.last_number = 0;
+  tracker.rejected_run = 0;
   tracker.last_packet_ns = now_ns;
   tracker.stalled = false;
   tracker.rotated = false;

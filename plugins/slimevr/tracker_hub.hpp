@@ -39,6 +39,9 @@ struct Reply {
 constexpr uint64_t kStallAfterNs = 1000000000ull;      // a tracker silent this long is stalled
 constexpr uint64_t kHeartbeatEveryNs = 500000000ull;   // the server's keep-up period
 constexpr float kNominalRateHz = 100.0f;
+// This many packets in a row numbered below the last accepted one, each above the one before,
+// mean the last accepted number was corrupt (a flipped high bit): numbering resumes from them.
+constexpr uint64_t kResyncAfterPackets = 8;
 constexpr const char* kFrame = "slimevr";
 
 struct HubCounters {
@@ -80,12 +83,15 @@ class TrackerHub {
     Endpoint endpoint;
     Handshake handshake;
     uint64_t last_number = 0;
+    uint64_t rejected_run = 0;   // packets in a row below last_number, each above the one before
+    uint64_t last_rejected = 0;
     uint64_t last_packet_ns = 0;
     bool stalled = false;
     bool rotated = false;  // has sent rotation data since its handshake
     std::map<uint8_t, Sensor> sensors;
   };
 
+  bool accept_number(Tracker& tracker, uint64_t number);
   void handle_handshake(const Handshake& handshake, const Endpoint& from, uint64_t now_ns, std::vector<Reply>& replies);
   void handle_packet(Tracker& tracker, const Packet& packet, uint64_t now_ns, std::vector<dx_sample>& samples,
                      std::vector<Reply>& replies);

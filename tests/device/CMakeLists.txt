@@ -19,3 +19,32 @@ target_link_libraries(device_cli_tests PRIVATE deixis_test_support GTest::gtest_
 target_compile_definitions(device_cli_tests PRIVATE DEIXIS_PLUGIN_FIXTURE_DIR="${DEIXIS_PLUGIN_FIXTURE_DIR}")
 add_dependencies(device_cli_tests deixis ${device_fixture_targets})
 gtest_discover_tests(device_cli_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+
+# Devices under faults (issue 13): each driver's emulator behind a FaultInjector per unit
+# (tests/support/fault_injector.hpp), read through the PluginHost and DeviceManager.
+# device_fault_tests: a few seconds per driver; device_fault_soak: the long run, not a ctest
+# (docs/devices.md "Faults").
+if(TARGET threespace AND TARGET glove5dt AND TARGET slimevr)
+  # One library per rig: the glove and SlimeVR emulators each include their own plugin's codec.hpp.
+  add_library(deixis_fault_rig_threespace STATIC fault_rig_threespace.cpp)
+  target_link_libraries(deixis_fault_rig_threespace PRIVATE deixis_plugin_host deixis_core deixis_test_support)
+  add_library(deixis_fault_rig_glove5dt STATIC fault_rig_glove5dt.cpp)
+  target_link_libraries(deixis_fault_rig_glove5dt PRIVATE deixis_glove5dt_core deixis_plugin_host deixis_core
+                        deixis_test_support GTest::gtest)
+  add_library(deixis_fault_rig_slimevr STATIC fault_rig_slimevr.cpp)
+  target_link_libraries(deixis_fault_rig_slimevr PRIVATE deixis_slimevr_protocol deixis_plugin_host deixis_core
+                        deixis_test_support)
+  add_library(deixis_fault_soak STATIC fault_soak.cpp)
+  target_link_libraries(deixis_fault_soak PUBLIC deixis_device deixis_plugin_host deixis_core deixis_test_support
+                        PRIVATE nlohmann_json::nlohmann_json deixis_fault_rig_threespace deixis_fault_rig_glove5dt
+                        deixis_fault_rig_slimevr)
+
+  add_executable(device_fault_tests device_fault_test.cpp)
+  target_link_libraries(device_fault_tests PRIVATE deixis_fault_soak GTest::gtest_main)
+  add_dependencies(device_fault_tests threespace glove5dt slimevr)
+  gtest_discover_tests(device_fault_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+
+  add_executable(device_fault_soak device_fault_soak.cpp)
+  target_link_libraries(device_fault_soak PRIVATE deixis_fault_soak nlohmann_json::nlohmann_json)
+  add_dependencies(device_fault_soak threespace glove5dt slimevr)
+endif()

@@ -33,7 +33,9 @@ inline std::string scratch_path(const std::string& name) {
 // The glove side of the line. Data Glove 5: answers 'A' with 0x55 and 'G' with the info block,
 // streams 9-byte packets after 'D' (plus a 10th byte when asked). Data Glove 16: streams "<D"
 // packets from the start, an "<I" packet every 50. Between packets it writes what inject()
-// queued (garbage, broken packets); set_silent() pauses the stream. Non-blocking writes: a
+// queued (garbage, broken packets); set_silent() pauses the stream; unplug()/replug() pull and
+// reconnect the cable (a new pty behind the same link). Every streamed packet goes through the
+// packet filter when one is set (tests/support/fault_injector.hpp). Non-blocking writes: a
 // full pty buffer drops bytes instead of hanging the test.
 class GloveEmulator {
  public:
@@ -43,7 +45,9 @@ class GloveEmulator {
     bool tilt = true;
     bool tenth_byte = false;
     bool answer = true;  // false: a port where nothing answers
+    int period_us = 0;   // one packet per period; 0: one per loop (about every 3 ms)
   };
+  using PacketFilter = std::function<void(std::vector<uint8_t> packet, std::vector<std::vector<uint8_t>>& out)>;
 
   GloveEmulator(PseudoTerminal& pty, Options options) : pty_(pty), options_(options) {
     ::fcntl(pty_.master(), F_SETFL, ::fcntl(pty_.master(), F_GETFL) | O_NONBLOCK);
@@ -75,6 +79,23 @@ class GloveEmulator {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   }
+  void set_packet_filter(PacketFilter filter) {
+    std::lock_guard lock(mutex_);
+    filter_ = std::move(filter);
+  }
+  // The cable is pulled: the plugin sees a hang-up, the link disappears.
+  void unplug() {
+    std::lock_guard lock(mutex_);
+    pty_.unplug();
+    streaming_ = false;
+  }
+  // Plugged in again: a new pty behind the same link; a Data Glove 5 waits for its handshake.
+  void replug() {
+    std::lock_guard lock(mutex_);
+    pty_.replug();
+    ::fcntl(pty_.master(), F_SETFL, ::fcntl(pty_.master(), F_GETFL) | O_NONBLOCK);
+    streaming_ = options_.dg16 && options_.answer;
+  }
   uint64_t packets() const { return packets_; }
   std::string commands() const {
     std::lock_guard lock(mutex_);
@@ -86,15 +107,25 @@ class GloveEmulator {
   }
 
  private:
-  void send(const uint8_t* bytes, size_t n) { (void)!::write(pty_.master(), bytes, n); }
+  // Mutex held (the pty may be replugged by another thread).
+  void send(const uint8_t* bytes, size_t n) {
+    if (pty_.plugged()) (void)!::write(pty_.master(), bytes, n);
+  }
+  void send_packet(const uint8_t* bytes, size_t n) {
+    if (!filter_) return send(bytes, n);
+    std::vector<std::vector<uint8_t>> chunks;
+    filter_(std::vector<uint8_t>(bytes, bytes + n), chunks);
+    for (const auto& chunk : chunks) send(chunk.data(), chunk.size());
+  }
 
-  void answer_commands() {
+  void answer_commands(int timeout_ms) {
     uint8_t in[64];
+    std::lock_guard lock(mutex_);
+    if (!pty_.plugged()) return;
     pollfd p{pty_.master(), POLLIN, 0};
-    if (::poll(&p, 1, 1) <= 0 || (p.revents & POLLIN) == 0) return;
+    if (::poll(&p, 1, timeout_ms) <= 0 || (p.revents & POLLIN) == 0) return;
     const ssize_t n = ::read(pty_.master(), in, sizeof in);
     for (ssize_t i = 0; i < n; ++i) {
-      std::lock_guard lock(mutex_);
       commands_ += static_cast<char>(in[i]);
       if (!options_.answer || options_.dg16) continue;
       if (in[i] == glove5dt::kDg5Reset) {
@@ -121,14 +152,14 @@ class GloveEmulator {
         send(info.data(), info.size());
       }
       const auto packet = glove5dt::encode_dg16_packet(dg16_);
-      send(packet.data(), packet.size());
+      send_packet(packet.data(), packet.size());
     } else {
       glove5dt::Dg5Packet packet;
       for (size_t i = 0; i < 5; ++i) packet.fingers[i] = fingers_[options_.left ? 4 - i : i];
       packet.pitch = pitch_;
       packet.roll = roll_;
       const auto bytes = glove5dt::encode_dg5_packet(packet);
-      send(bytes.data(), bytes.size());
+      send_packet(bytes.data(), bytes.size());
       if (options_.tenth_byte) send(&glove5dt::kDg5Ack, 1);  // the extra 0x55 VRPN reports
     }
     ++packets_;
@@ -136,11 +167,19 @@ class GloveEmulator {
 
   void run() {
     streaming_ = options_.dg16 && options_.answer;
+    const bool paced = options_.period_us > 0;
+    const auto period = std::chrono::microseconds(options_.period_us);
+    auto next = std::chrono::steady_clock::now();
     while (running_) {
-      answer_commands();
-      if (streaming_ && !silent_) stream_one();
+      answer_commands(paced ? 0 : 1);
+      const auto now = std::chrono::steady_clock::now();
+      if (streaming_ && !silent_ && (!paced || now >= next)) {
+        stream_one();
+        next += period;
+        if (next + std::chrono::milliseconds(100) < now) next = now;  // no catch-up burst after a pause
+      }
       ++loops_;
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      std::this_thread::sleep_for(std::chrono::milliseconds(paced ? 1 : 2));
     }
   }
 
@@ -151,6 +190,7 @@ class GloveEmulator {
   uint8_t pitch_ = 128, roll_ = 64;
   std::array<uint16_t, 16> dg16_{};
   std::deque<std::vector<uint8_t>> injections_;
+  PacketFilter filter_;
   std::string commands_;
   std::atomic<bool> running_{true}, streaming_{false}, silent_{false};
   std::atomic<uint64_t> packets_{0}, loops_{0};

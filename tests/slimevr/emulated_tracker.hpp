@@ -120,6 +120,12 @@ class EmulatedTracker {
   }
 
   bool connected() const { return connected_; }
+  // The firmware's connection timeout (3 s without a server packet): it forgets the server,
+  // numbers from 0 again and looks for it with handshakes.
+  void reset_connection() {
+    connected_ = false;
+    number_ = 0;
+  }
   const std::vector<uint8_t>& handshake_reply() const { return handshake_reply_; }
   int heartbeats_received() const { return heartbeats_; }
   int feature_flags_received() const { return feature_flags_; }

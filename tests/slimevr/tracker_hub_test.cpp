@@ -95,6 +95,23 @@ TEST(SlimeVrHub, PacketsNotAfterTheLastAreRejectedAndCounted) {
   EXPECT_EQ(rig.hub.counters().reordered, 4u);
 }
 
+// No checksum in the protocol: a datagram whose number had a high bit flipped is accepted (it
+// cannot be told from a jump), and the tracker's next packets are below it. Eight of them in a
+// row, each after the one before, resume the numbering instead of silencing the tracker.
+TEST(SlimeVrHub, ARunOfPacketsBelowACorruptNumberResumesTheNumbering) {
+  HubRig rig;
+  rig.handshake(kMacA, kAddrA);
+  const uint64_t corrupt = 3 | (1ull << 40);
+  for (uint64_t n : std::vector<uint64_t>{1, 2, corrupt}) rig.rotate(kAddrA, n);
+  for (uint64_t n = 3; n <= 12; ++n) rig.rotate(kAddrA, n);
+  std::vector<uint64_t> sequences;
+  for (const dx_sample& s : rig.samples) sequences.push_back(s.sequence);
+  EXPECT_EQ(sequences, (std::vector<uint64_t>{1, 2, corrupt, 10, 11, 12}));
+  EXPECT_EQ(rig.hub.counters().reordered, kResyncAfterPackets - 1);
+  rig.rotate(kAddrA, 12);  // a duplicate is still one
+  EXPECT_EQ(rig.hub.counters().reordered, kResyncAfterPackets);
+}
+
 TEST(SlimeVrHub, PacketsFromAnAddressThatNeverHandshookAreIgnored) {
   HubRig rig;
   rig.rotate(kAddrB, 3);

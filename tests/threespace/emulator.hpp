@@ -129,6 +129,13 @@ class ThreeSpaceEmulator {
     make_non_blocking();
     input_.clear();
   }
+  // Every streamed packet goes through `filter` (e.g. a FaultInjector's shape), which appends
+  // what is written instead: nothing, several chunks, damaged bytes. Set it before streaming.
+  using PacketFilter = std::function<void(size_t unit, std::vector<uint8_t> packet, std::vector<std::vector<uint8_t>>& out)>;
+  void set_packet_filter(PacketFilter filter) {
+    std::lock_guard lock(mutex_);
+    filter_ = std::move(filter);
+  }
   void set_firmware(std::string firmware) {
     std::lock_guard lock(mutex_);
     options_.firmware = std::move(firmware);
@@ -366,7 +373,13 @@ class ThreeSpaceEmulator {
       faulty = true;
     }
     if (!faulty) ++u.sent;
-    out.insert(out.end(), packet.begin(), packet.end());
+    if (!filter_) {
+      out.insert(out.end(), packet.begin(), packet.end());
+      return;
+    }
+    std::vector<std::vector<uint8_t>> chunks;
+    filter_(unit, std::move(packet), chunks);
+    for (const auto& chunk : chunks) out.insert(out.end(), chunk.begin(), chunk.end());
   }
 
   void write(const std::vector<uint8_t>& bytes) {
@@ -385,6 +398,7 @@ class ThreeSpaceEmulator {
   std::vector<uint8_t> raw_input_;
   std::vector<Received> received_;
   std::vector<uint8_t> garbage_;
+  PacketFilter filter_;
   uint32_t wired_header_ = 0;
   uint32_t wireless_header_ = 0;
   bool dongle_streaming_ = false;
