@@ -169,6 +169,10 @@ TEST(RenderSequence, AnMp4NeedsFfmpeg) {
   EXPECT_GT(fs::file_size(video), 0u);
   EXPECT_TRUE(fs::exists(temp_path("pause_frames") / "frame_00003.png"));  // 0.5 s at 8 fps
   EXPECT_FALSE(fs::exists(temp_path("pause_frames") / "frame_00004.png"));
+  // The video holds the same frames at the same rate (ffprobe comes with ffmpeg).
+  auto probe = test::run_shell("ffprobe -v error -select_streams v:0 -show_entries stream=nb_frames,r_frame_rate -of csv=p=0 " +
+                               video.string());
+  EXPECT_EQ(probe.output, "8/1,4\n") << "ffprobe: " << probe.output;
 }
 
 }  // namespace
