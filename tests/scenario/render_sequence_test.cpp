@@ -130,6 +130,27 @@ TEST(RenderSequence, FramesMatchTheDurationAndTheRayReachesEachTargetAtItsStroke
   EXPECT_LT(without, with_caption / 4 + 1);
 }
 
+// The shipped tour stays renderable: every point step is synthesized and hits its target
+// (tiny frames at 2 fps: this checks the gestures, not the pictures).
+TEST(RenderSequence, TheDefaultTourRenders) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  const fs::path out = temp_path("tour");
+  fs::remove_all(out);
+  auto result = test::run_deixis("render sequence --sequence tour --size 64x48 --fps 2 --json --out " + out.string(), true);
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  std::ifstream in(out / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(summary.is_discarded());
+  int points = 0;
+  for (const auto& step : summary["steps"]) {
+    if (step["type"] != "point") continue;
+    ++points;
+    EXPECT_EQ(step.value("status", ""), "ok") << step.dump();
+    EXPECT_LT(step["pointing_error_mm"].get<double>(), 10.0) << step.dump();
+  }
+  EXPECT_GE(points, 3);
+}
+
 TEST(RenderSequence, AStepThatCannotBeSynthesizedFailsWithItsIndexAndReason) {
   DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   const std::string room = write_room();
