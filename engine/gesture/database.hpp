@@ -128,6 +128,9 @@ class GestureDatabase {
   Result<std::string> undo_last_change();
   // The journal, newest first: "refine of 'ex3' in cluster 'point'", ...
   Result<std::vector<std::string>> recent_changes() const;
+  // Empties the journal in one transaction: nothing before this can be undone. A database
+  // built by a tool and shipped starts so, or a user's first Undo would remove shipped examples.
+  Status clear_history();
 
   // How long a write waits for another connection's write before failing (default
   // kGestureDbBusyTimeout).

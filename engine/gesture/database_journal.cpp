@@ -131,4 +131,12 @@ Result<std::vector<std::string>> GestureDatabase::recent_changes() const {
   return changes;
 }
 
+Status GestureDatabase::clear_history() {
+  sql::Transaction transaction(impl_->db);
+  if (auto s = impl_->begin_write(transaction); !s) return s;
+  for (const char* table : {"journal_skeletons", "journal_clusters", "journal_examples", "journal"})
+    if (auto s = impl_->run("clearing the journal", fmt::format("DELETE FROM {}", table), {}); !s) return s;
+  return impl_->commit(transaction, "committing the cleared journal");
+}
+
 }  // namespace dx

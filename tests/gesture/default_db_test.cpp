@@ -62,6 +62,15 @@ TEST(DefaultGestures, PointClusterCoversTheWorkspace) {
   EXPECT_GT(hi - lo, 0.3);
 }
 
+// Undo in a demonstration session must not remove the shipped examples.
+TEST(DefaultGestures, ShipsWithNothingToUndo) {
+  auto db = GestureDatabase::open(kDefaultDb, DbOpenMode::kReadOnly);
+  ASSERT_TRUE(db) << db.error().message;
+  auto changes = db->recent_changes();
+  ASSERT_TRUE(changes) << changes.error().message;
+  EXPECT_TRUE(changes->empty()) << changes->size() << " journal entries, the newest: " << changes->front();
+}
+
 TEST(DefaultGestures, RegeneratesByteForByte) {
   const std::string tool = std::string(DEIXIS_BIN_DIR) + "/make_gestures";
   if (!std::filesystem::exists(tool)) GTEST_SKIP() << "make_gestures is not built in " << DEIXIS_BIN_DIR;

@@ -145,6 +145,11 @@ int run(const Options& options) {
       return 1;
     }
   }
+  // A shipped database has nothing to undo: the user's first Undo must not remove its examples.
+  if (auto status = db->clear_history(); !status) {
+    std::fprintf(stderr, "make_gestures: %s\n", status.message().c_str());
+    return 1;
+  }
   if (auto status = db->vacuum(); !status) {
     std::fprintf(stderr, "make_gestures: %s\n", status.message().c_str());
     return 1;
