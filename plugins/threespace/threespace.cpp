@@ -41,6 +41,9 @@ constexpr int kBlock = -1;                // while streaming: wait for bytes (st
 constexpr int kWriteTimeoutMs = 200;
 constexpr auto kSettle = std::chrono::milliseconds(50);  // streamed bytes in flight after 0x56
 constexpr auto kAnswerTimeout = std::chrono::milliseconds(1000);
+// While unanswered, 0xDF is sent again this often within kAnswerTimeout: a unit that comes back
+// (or whose first query was lost) answers within this, not after the next reset.
+constexpr auto kQueryRepeat = std::chrono::milliseconds(200);
 // Data lengths accepted in each phase: the firmware version while syncing; the acknowledgement
 // of the header-framed 0x55 and quaternions until the first sample; then quaternions only.
 constexpr uint8_t kSyncLengths[] = {kFirmwareVersionLength};
@@ -242,10 +245,14 @@ class ThreeSpace final : public kit::Device {
   }
 
   bool query_firmware(size_t unit, std::stop_token stop) {
-    std::string error;
-    if (!send(encode_command(address(unit), true, kCmdFirmwareVersion), error)) return lose(error), false;
     const auto deadline = Clock::now() + kAnswerTimeout;
+    auto next_query = Clock::now();
     while (!stop.stop_requested() && Clock::now() < deadline) {
+      if (Clock::now() >= next_query) {
+        std::string error;
+        if (!send(encode_command(address(unit), true, kCmdFirmwareVersion), error)) return lose(error), false;
+        next_query += kQueryRepeat;
+      }
       if (!pump(kReadTimeoutMs)) return false;
       Packet packet;
       while (parser_.next(packet)) {
