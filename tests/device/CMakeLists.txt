@@ -45,6 +45,6 @@ if(TARGET threespace AND TARGET glove5dt AND TARGET slimevr)
   gtest_discover_tests(device_fault_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 
   add_executable(device_fault_soak device_fault_soak.cpp)
-  target_link_libraries(device_fault_soak PRIVATE deixis_fault_soak nlohmann_json::nlohmann_json)
+  target_link_libraries(device_fault_soak PRIVATE deixis_fault_soak nlohmann_json::nlohmann_json spdlog::spdlog)
   add_dependencies(device_fault_soak threespace glove5dt slimevr)
 endif()

@@ -19,6 +19,8 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include "fault_soak.hpp"
 
@@ -120,6 +122,7 @@ int soak(const FaultSoakOptions& o, bool json) {
 int main(int argc, char** argv) {
   bool json = false;
   const FaultSoakOptions o = parse(argc, argv, json);
+  spdlog::set_default_logger(spdlog::stderr_color_mt("device_fault_soak"));  // stdout carries only the report
   const pid_t child = ::fork();
   if (child < 0) return 1;
   if (child == 0) _exit(soak(o, json));
