@@ -96,7 +96,8 @@ ProbeCounters probe_counters(const DeviceManager& devices, uint64_t now_ns, std:
 // Flips each unit's hardware to what its schedule says; an outage that ends is stamped with
 // the moment the hardware really was back.
 void drive_faults(FaultRig& rig, std::vector<std::unique_ptr<FaultInjector>>& faults,
-                  std::vector<FaultInjector::Line>& lines, RecoveryClock& clock, std::vector<UnitFigures>& units) {
+                  std::vector<FaultInjector::Line>& lines, RecoveryClock& clock, std::vector<UnitFigures>& units,
+                  double& longest_switch_s) {
   for (size_t u = 0; u < faults.size(); ++u) {
     const FaultInjector::Line want = faults[u]->line(monotonic_now_ns());
     if (want == lines[u]) continue;
@@ -105,7 +106,9 @@ void drive_faults(FaultRig& rig, std::vector<std::unique_ptr<FaultInjector>>& fa
       clock.interrupt(u, monotonic_now_ns(), units[u]);
     }
     clock.line_changed_ns[u] = monotonic_now_ns();
+    const uint64_t switching = monotonic_now_ns();
     rig.set_line(u, want);
+    longest_switch_s = std::max(longest_switch_s, double(monotonic_now_ns() - switching) * 1e-9);
     lines[u] = want;
     if (want != FaultInjector::Line::Up) continue;
     const uint64_t back = monotonic_now_ns();
@@ -159,7 +162,7 @@ Result<FaultSoakReport> run_fault_soak(const FaultSoakOptions& o) {
     const uint64_t end = start + static_cast<uint64_t>(o.seconds * 1e9);
     const auto interval = std::chrono::microseconds(static_cast<int64_t>(o.poll_interval_s * 1e6));
     for (uint64_t now = start; now < end; now = monotonic_now_ns()) {
-      drive_faults(*rig, faults, lines, clock, report.units);
+      drive_faults(*rig, faults, lines, clock, report.units, report.longest_switch_s);
       samples.clear();
       devices.poll(now, samples);
       for (const DeviceSample& s : samples) {
@@ -252,6 +255,7 @@ std::string FaultSoakReport::json() const {
                      {"over_1s", std::count_if(r.begin(), r.end(), [](double s) { return s >= 1.0; })}};
   j["probe"] = {{"errors", probe.errors}, {"driver_errors", probe.driver_errors}, {"reopens", probe.reopens},
                 {"dropped", probe.dropped}, {"last_error", probe.last_error}};
+  j["longest_switch_s"] = longest_switch_s;
   j["final_status"] = final_status;
   return j.dump();
 }

@@ -59,6 +59,9 @@ struct FaultSoakReport {
   std::vector<UnitFigures> units;
   ProbeCounters probe;
   std::string final_status;  // each slot's status at the end, comma-separated
+  // The longest the host loop spent switching a unit's hardware (an unplug or replug runs on
+  // it): while it does, no device is polled, so every unit's gap and recovery grow with it.
+  double longest_switch_s = 0;
   uint64_t samples() const;
   uint64_t outages() const;
   std::vector<double> recoveries() const;  // all units
