@@ -33,16 +33,19 @@ std::string content_root_of(const std::string& file_path) {
   return own.string();
 }
 
+std::string shipped_content_root() {
+  std::error_code error;
+  const fs::path canonical = fs::weakly_canonical(DEIXIS_SHIPPED_CONTENT_DIR, error);
+  return error ? std::string(DEIXIS_SHIPPED_CONTENT_DIR) : canonical.string();
+}
+
 Status check_content_path(const std::string& file_path, const std::string& field, const std::string& path) {
   if (path.empty()) return {};
-  if (fs::path(path).is_absolute()) {
-    return make_error("{}: {}: '{}' is an absolute path; give it relative to the file's folder", file_path, field,
-                      path);
-  }
   const std::string root = content_root_of(file_path);
   std::error_code error;
+  // operator/ keeps an absolute `path` as it is: it passes when it lies inside too.
   const fs::path resolved = fs::weakly_canonical(canonical_folder_of(file_path) / path, error);
-  if (error || !is_inside(resolved, root)) {
+  if (error || (!is_inside(resolved, root) && !is_inside(resolved, shipped_content_root()))) {
     return make_error("{}: {}: '{}' leaves the content folder {} (a {} file marks a larger one)", file_path, field,
                       path, root, kContentRootMarker);
   }

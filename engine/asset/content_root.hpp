@@ -1,12 +1,14 @@
 #pragma once
 // Where the files a content file names may lie. A scenario shared by someone else must not make
-// the tool read /etc/passwd or ~/.ssh as a "model": every path inside a scenario is relative and
+// the tool read /etc/passwd or ~/.ssh as a "model": every path inside a scenario
 // stays, after links are resolved, inside its content folder, as glTF URIs stay inside the
 // asset's folder.
 //
 // The content folder is the nearest folder at or above the scenario's own folder that holds the
 // marker file `deixis-content.txt` (content/ ships one, so content/scenarios/default.json may
-// name ../characters/trainer.glb); without a marker it is the scenario's own folder.
+// name ../characters/trainer.glb); without a marker it is the scenario's own folder. Deixis's
+// own content folder (the characters and props it ships) is always allowed too, so a room made
+// anywhere may use the trainer.
 #include <string>
 
 #include "deixis/core/error.hpp"
@@ -17,9 +19,11 @@ constexpr const char* kContentRootMarker = "deixis-content.txt";
 
 // The content folder of a file at `file_path` (canonical, links resolved).
 std::string content_root_of(const std::string& file_path);
+// Deixis's own content folder (canonical), which every content file may name files in.
+std::string shipped_content_root();
 
-// Checks `path` as written in the file at `file_path` (at JSON path `field`): relative, and
-// inside the content folder once resolved. The error names the file, the field and the folder.
+// Checks `path` as written in the file at `file_path` (at JSON path `field`): relative to the
+// file's folder (or absolute), it lies inside the content folder or Deixis's own once resolved. The error names the file, the field and the folder.
 Status check_content_path(const std::string& file_path, const std::string& field, const std::string& path);
 
 }  // namespace dx

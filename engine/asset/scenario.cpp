@@ -1,5 +1,7 @@
 #include "deixis/asset/scenario.hpp"
 
+#include "deixis/asset/content_root.hpp"
+
 #include <unistd.h>
 
 #include <cmath>
@@ -458,7 +460,21 @@ Result<Scenario> load_scenario(const std::string& path) {
   if (!file) return make_error("{}: cannot open scenario", path);
   std::stringstream text;
   text << file.rdbuf();
-  return parse_scenario(text.str(), path);
+  auto scenario = parse_scenario(text.str(), path);
+  if (!scenario) return scenario;
+  if (Status s = check_scenario_paths(*scenario); !s) return s.error();
+  return scenario;
+}
+
+Status check_scenario_paths(const Scenario& scenario) {
+  const std::string& file = scenario.source_path;
+  if (Status s = check_content_path(file, "/character/model", scenario.character.model); !s) return s;
+  if (Status s = check_content_path(file, "/character/humanoid_mapping", scenario.character.humanoid_mapping); !s) return s;
+  for (size_t i = 0; i < scenario.objects.size(); ++i) {
+    if (scenario.objects[i].shape != ScenarioShape::kMesh) continue;
+    if (Status s = check_content_path(file, fmt::format("/objects/{}/mesh", i), scenario.objects[i].mesh); !s) return s;
+  }
+  return {};
 }
 
 std::string scenario_to_json(const Scenario& s) {

@@ -121,7 +121,12 @@ struct Scenario {
   bool operator==(const Scenario& other) const;  // all fields except source_path
 };
 
+// Parses the file, then checks its paths (check_scenario_paths).
 Result<Scenario> load_scenario(const std::string& path);
+// Every file a scenario names (character model, humanoid mapping, mesh objects) is relative
+// and lies inside the content folder of scenario.source_path (content_root.hpp): a scenario
+// from elsewhere cannot make the tool read files outside it. The error names the JSON path.
+Status check_scenario_paths(const Scenario& scenario);
 // Parses scenario JSON text; `source` names it in errors and is kept as source_path.
 Result<Scenario> parse_scenario(const std::string& text, const std::string& source);
 std::string scenario_to_json(const Scenario& scenario);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "deixis/asset/content_root.hpp"
+#include "deixis/asset/scenario.hpp"
 
 namespace {
 
@@ -54,13 +55,16 @@ TEST(ContentRoot, TheMarkerWidensTheFolderButNotBeyondIt) {
   EXPECT_FALSE(dx::check_content_path(tree.scenario.string(), "/character/model", "../characters/../../secret.glb"));
 }
 
-TEST(ContentRoot, AbsolutePathsAreRefused) {
+TEST(ContentRoot, AnAbsolutePathCountsWhereItLeads) {
   ContentTree tree;
   tree.mark();
   const std::string inside = (tree.content / "characters" / "a.glb").string();
-  const dx::Status status = dx::check_content_path(tree.scenario.string(), "/character/model", inside);
+  EXPECT_TRUE(dx::check_content_path(tree.scenario.string(), "/character/model", inside));
+  const std::string outside = (tree.top / "secret.glb").string();
+  const dx::Status status = dx::check_content_path(tree.scenario.string(), "/character/model", outside);
   ASSERT_FALSE(status);
-  EXPECT_NE(status.message().find("absolute"), std::string::npos) << status.message();
+  EXPECT_NE(status.message().find("leaves the content folder"), std::string::npos) << status.message();
+  EXPECT_FALSE(dx::check_content_path(tree.scenario.string(), "/character/model", "/etc/passwd"));
 }
 
 TEST(ContentRoot, ALinkOutOfTheFolderIsRefused) {
@@ -68,6 +72,39 @@ TEST(ContentRoot, ALinkOutOfTheFolderIsRefused) {
   tree.mark();
   fs::create_symlink(tree.top / "secret.glb", tree.content / "characters" / "link.glb");
   EXPECT_FALSE(dx::check_content_path(tree.scenario.string(), "/character/model", "../characters/link.glb"));
+}
+
+TEST(ContentRoot, DeixisOwnContentIsAllowedFromAnywhere) {
+  ContentTree tree;
+  const fs::path trainer = fs::canonical(std::string(DEIXIS_SOURCE_DIR) + "/content/characters/trainer.glb");
+  const fs::path folder = fs::canonical(tree.scenario.parent_path());
+  const std::string relative = trainer.lexically_relative(folder).generic_string();
+  EXPECT_TRUE(dx::check_content_path(tree.scenario.string(), "/character/model", relative)) << relative;
+  EXPECT_EQ(dx::shipped_content_root(), fs::canonical(std::string(DEIXIS_SOURCE_DIR) + "/content").string());
+}
+
+// The loader applies the rule to every path a scenario names, with its JSON path.
+TEST(ContentRoot, LoadingAScenarioThatLeavesItsFolderFails) {
+  ContentTree tree;
+  tree.mark();
+  dx::Scenario scenario;
+  scenario.character.model = "../characters/a.glb";
+  scenario.cameras.push_back(dx::ScenarioCamera{"default"});
+  dx::ScenarioObject prop;
+  prop.name = "prop";
+  prop.shape = dx::ScenarioShape::kMesh;
+  prop.mesh = "../../secret.glb";
+  scenario.objects.push_back(prop);
+  std::ofstream(tree.scenario) << dx::scenario_to_json(scenario);
+  auto loaded = dx::load_scenario(tree.scenario.string());
+  ASSERT_FALSE(loaded);
+  EXPECT_NE(loaded.error().message.find("/objects/0/mesh: '../../secret.glb' leaves the content folder"), std::string::npos)
+      << loaded.error().message;
+
+  scenario.objects[0].mesh = "../characters/a.glb";
+  std::ofstream(tree.scenario) << dx::scenario_to_json(scenario);
+  auto fixed = dx::load_scenario(tree.scenario.string());
+  EXPECT_TRUE(fixed) << fixed.error().message;
 }
 
 TEST(ContentRoot, TheShippedContentFolderIsMarked) {

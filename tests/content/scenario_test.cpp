@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -75,7 +76,9 @@ TEST(Scenario, DefaultRoundTripsThroughSave) {
   ASSERT_TRUE(s.ok()) << s.error().message;
   const std::string out = std::string(DEIXIS_TEST_BINARY_DIR) + "/default_roundtrip.json";
   ASSERT_TRUE(dx::save_scenario(out, *s).ok());
-  auto again = dx::load_scenario(out);
+  // Parsed, not loaded: the copy's relative paths lead nowhere from the build folder.
+  std::ifstream saved(out);
+  auto again = dx::parse_scenario(std::string(std::istreambuf_iterator<char>(saved), {}), out);
   ASSERT_TRUE(again.ok()) << again.error().message;
   EXPECT_TRUE(*again == *s);
   EXPECT_EQ(dx::scenario_to_json(*again), read_text(out));  // saving is stable

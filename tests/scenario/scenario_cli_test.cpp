@@ -180,10 +180,10 @@ TEST_F(ScenarioCli, EveryBadArgumentLeavesTheFileUntouched) {
       {"add {} --name valve --shape box", 1, "an object named 'valve' exists already"},
       {"add {} --name lamp --shape pyramid", 2, "--shape 'pyramid': expected box, sphere, cylinder or cone"},
       {"add {} --name lamp", 2, "give --model FILE or --shape NAME"},
-      {"add {} --name lamp --model nowhere.glb", 1, "--model nowhere.glb: outside the scenario's folder"},
+      {"add {} --name lamp --model nowhere.glb", 1, "--model nowhere.glb: outside the scenario's content folder"},
       {"add {} --name lamp --model @DIR@/missing.glb", 1, "missing.glb: no such file"},
       {"add {} --name lamp --model @DIR@/broken.glb", 1, "broken.glb: cannot be loaded as a prop"},
-      {"add {} --name lamp --model @DIR@/../deixis_scenario_cli_outside.glb", 1, "outside the scenario's folder", true},
+      {"add {} --name lamp --model @DIR@/../deixis_scenario_cli_outside.glb", 1, "outside the scenario's content folder", true},
       {"add {} --name lamp --model @DIR@/props/box.glb --size 1,1,1", 2, "--size is for primitives", true},
   };
   for (const BadArgument& c : cases) {

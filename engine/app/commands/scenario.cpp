@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "deixis/app/command.hpp"
+#include "deixis/asset/content_root.hpp"
 #include "deixis/asset/gltf_import.hpp"
 #include "deixis/asset/scenario.hpp"
 
@@ -113,15 +114,16 @@ void add_edit_options(CLI::App* command, ObjectEdits& e) {
 
 // ---- Props --------------------------------------------------------------------------------
 
-// The prop's path relative to the scenario's folder; a prop outside the folder is refused so
-// that a scenario folder can be moved or shared as a whole.
+// The prop's path relative to the scenario's folder; a prop outside the scenario's content
+// folder (content_root.hpp) is refused, as the loader would refuse it, so that a scenario
+// folder can be moved or shared as a whole.
 Result<std::string> prop_path(const std::string& scenario_file, const std::string& model) {
   const fs::path folder = fs::absolute(scenario_file).parent_path().lexically_normal();
   const fs::path prop = fs::absolute(model).lexically_normal();
   const fs::path relative = prop.lexically_relative(folder);
-  if (relative.empty() || *relative.begin() == "..")
-    return make_error("--model {}: outside the scenario's folder {}; copy the prop into it (paths are stored relative "
-                      "to the scenario file)", model, folder.string());
+  if (relative.empty() || !check_content_path(scenario_file, "--model", relative.generic_string()))
+    return make_error("--model {}: outside the scenario's content folder {}; copy the prop into it (paths are stored "
+                      "relative to the scenario file)", model, content_root_of(scenario_file));
   if (!fs::is_regular_file(prop)) return make_error("--model {}: no such file", model);
   GltfImportOptions options;
   options.load_animations = false;
