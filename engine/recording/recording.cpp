@@ -289,10 +289,12 @@ Result<RecordedSample> Reader::decode_row(const sql::Statement& row) const {
   std::memset(&s, 0, sizeof(s));
   s.struct_size = sizeof(dx_sample);
   s.channel = uint32_t(channel);
-  s.type = dx_channel_type(row.integer(5));
-  if (s.type != device->channels[size_t(channel)].type)
-    return make_error("field type: {} on {} channel '{}'", row.integer(5), channel_type_name(device->channels[size_t(channel)].type),
+  // Compared as a number first: an out-of-range value is no dx_channel_type at all.
+  const int64_t type = row.integer(5);
+  if (!known_channel_type(type) || dx_channel_type(type) != device->channels[size_t(channel)].type)
+    return make_error("field type: {} on {} channel '{}'", type, channel_type_name(device->channels[size_t(channel)].type),
                       device->channels[size_t(channel)].name);
+  s.type = dx_channel_type(type);
   s.timestamp_ns = as_uint64(row.integer(2));
   s.device_time_ns = as_uint64(row.integer(3));
   s.sequence = as_uint64(row.integer(4));
