@@ -15,6 +15,7 @@ PACKAGES=(
   xvfb xauth twm xdotool assimp-testmodels
   python3-matplotlib
   nodejs npm
+  clang libclang-rt-14-dev
 )
 
 # Installed as a package, or (npm) provided by another one: NodeSource's nodejs package ships
@@ -69,10 +70,13 @@ case "${1:-}" in
     (cd build && ctest --output-on-failure -j"$(nproc)" --timeout 600)
     # Sanitizer build of the same tests. Leak checking stays off: the Vulkan loader and
     # Mesa keep process-lifetime allocations that LeakSanitizer would report.
-    # -O1 keeps the sanitized tests fast enough for CI while keeping useful stack traces.
-    configure_and_build build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DDEIXIS_SANITIZE=ON -DDEIXIS_BUILD_BENCHMARKS=OFF
+    # -O0: with both sanitizers GCC compiles a file 2.5 times faster than at -O1 (17 s against
+    # 44 s for the slowest test file), and the sanitized tests still run in about 2 minutes.
+    configure_and_build build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O0 -g1" -DDEIXIS_SANITIZE=ON -DDEIXIS_BUILD_BENCHMARKS=OFF
     (cd build-asan && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
        ctest --output-on-failure -j"$(nproc)" --timeout 900)
+    # Every libFuzzer target a few seconds over its seed corpus (clang; long runs: docs/CONTRIBUTING.md).
+    tools/fuzz.sh --seconds 3 --build build-fuzz
     ;;
   *)
     echo "usage: tools/bootstrap.sh demo|test|install" >&2
