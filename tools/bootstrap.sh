@@ -47,6 +47,11 @@ configure_and_build() {  # build-dir [cmake options...]
   cmake --build "$dir" -j"$(nproc)"
 }
 
+# The main build: optimised, with line tables (-g1) for stack traces and profiles. Full debug
+# information would cost a fifth more compile time on these 2-core machines.
+MAIN_BUILD=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
+            "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
+
 # lavapipe, Mesa's CPU Vulkan driver, unless the user pinned another.
 export VK_DRIVER_FILES=${VK_DRIVER_FILES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}
 
@@ -56,13 +61,13 @@ case "${1:-}" in
     ;;
   demo)
     install_missing_packages
-    configure_and_build build -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    configure_and_build build "${MAIN_BUILD[@]}"
     mkdir -p out
     exec tools/demo.sh build/bin/deixis
     ;;
   test)
     install_missing_packages
-    configure_and_build build -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    configure_and_build build "${MAIN_BUILD[@]}"
     # The Khronos glTF Validator for the GltfValidator tests (a local npm folder; they skip without it).
     tools/gltf_validate.sh --dir build/tools/gltf-validator --install-only ||
       echo "bootstrap: glTF validator unavailable; the GltfValidator tests will skip"
