@@ -101,8 +101,11 @@ Result<Row> read_row(const std::vector<std::string_view>& f, const Columns& c) {
     if (!parse_uint(f[size_t(c.t_ns)], t)) return make_error("field t_ns: '{}' is not an integer >= 0", f[size_t(c.t_ns)]);
     row.t_ns = t;
   } else if (c.t_s >= 0) {
+    // Nanoseconds in 64 bits reach 1.8e10 s; a larger time would wrap into garbage.
+    constexpr double kMaxSeconds = 1e10;
     double t = 0;
-    if (!parse_number(f[size_t(c.t_s)], t) || t < 0) return make_error("field t_s: '{}' is not a number >= 0", f[size_t(c.t_s)]);
+    if (!parse_number(f[size_t(c.t_s)], t) || t < 0 || t > kMaxSeconds)
+      return make_error("field t_s: '{}' is not a time in seconds from 0 to 1e10", f[size_t(c.t_s)]);
     row.t_ns = uint64_t(std::llround(t * 1e9));
   }
   if (c.device_time_ns >= 0 && !f[size_t(c.device_time_ns)].empty() &&

@@ -99,6 +99,12 @@ TEST(RecordingCsv, BadRowsNameTheLineAndField) {
     ASSERT_FALSE(csv) << c.row;
     EXPECT_EQ(csv.error().message, c.error);
   }
+  // Seconds: negative, and too large for nanoseconds in 64 bits (noticed while fuzzing).
+  for (const char* t : {"-1", "1e30", "2e10"}) {
+    auto csv = parse_orientation_csv(std::string("t_s,site,x,y,z,w\n") + t + ",spine,0,0,0,1\n", "s.csv", {});
+    ASSERT_FALSE(csv) << t;
+    EXPECT_EQ(csv.error().message, std::string("s.csv:2: field t_s: '") + t + "' is not a time in seconds from 0 to 1e10");
+  }
   auto no_site = parse_orientation_csv("t_ns,x,y,z,w\n", "h.csv", {});
   ASSERT_FALSE(no_site);
   EXPECT_EQ(no_site.error().message, "h.csv:1: header: no site (or channel) column");
