@@ -1,5 +1,6 @@
 #pragma once
 // Synthetic skeletons and pointing-like motions with a known stroke, for the gesture tests.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
