@@ -39,17 +39,25 @@ std::string shipped_content_root() {
   return error ? std::string(DEIXIS_SHIPPED_CONTENT_DIR) : canonical.string();
 }
 
-Status check_content_path(const std::string& file_path, const std::string& field, const std::string& path) {
+ContentFolders ContentFolders::of(const std::string& file_path) {
+  return ContentFolders{file_path, canonical_folder_of(file_path).string(), content_root_of(file_path),
+                        shipped_content_root()};
+}
+
+Status ContentFolders::check(const std::string& field, const std::string& path) const {
   if (path.empty()) return {};
-  const std::string root = content_root_of(file_path);
   std::error_code error;
   // operator/ keeps an absolute `path` as it is: it passes when it lies inside too.
-  const fs::path resolved = fs::weakly_canonical(canonical_folder_of(file_path) / path, error);
-  if (error || (!is_inside(resolved, root) && !is_inside(resolved, shipped_content_root()))) {
-    return make_error("{}: {}: '{}' leaves the content folder {} (a {} file marks a larger one)", file_path, field,
-                      path, root, kContentRootMarker);
+  const fs::path resolved = fs::weakly_canonical(fs::path(file_folder) / path, error);
+  if (error || (!is_inside(resolved, root) && !is_inside(resolved, shipped))) {
+    return make_error("{}: {}: '{}' leaves the content folder {} (a {} file marks a larger one)", file, field, path,
+                      root, kContentRootMarker);
   }
   return {};
+}
+
+Status check_content_path(const std::string& file_path, const std::string& field, const std::string& path) {
+  return ContentFolders::of(file_path).check(field, path);
 }
 
 }  // namespace dx

@@ -467,12 +467,12 @@ Result<Scenario> load_scenario(const std::string& path) {
 }
 
 Status check_scenario_paths(const Scenario& scenario) {
-  const std::string& file = scenario.source_path;
-  if (Status s = check_content_path(file, "/character/model", scenario.character.model); !s) return s;
-  if (Status s = check_content_path(file, "/character/humanoid_mapping", scenario.character.humanoid_mapping); !s) return s;
+  const ContentFolders folders = ContentFolders::of(scenario.source_path);
+  if (Status s = folders.check("/character/model", scenario.character.model); !s) return s;
+  if (Status s = folders.check("/character/humanoid_mapping", scenario.character.humanoid_mapping); !s) return s;
   for (size_t i = 0; i < scenario.objects.size(); ++i) {
     if (scenario.objects[i].shape != ScenarioShape::kMesh) continue;
-    if (Status s = check_content_path(file, fmt::format("/objects/{}/mesh", i), scenario.objects[i].mesh); !s) return s;
+    if (Status s = folders.check(fmt::format("/objects/{}/mesh", i), scenario.objects[i].mesh); !s) return s;
   }
   return {};
 }
