@@ -36,19 +36,7 @@ class GloveRig final : public FaultRig {
   }
 
   void set_line(size_t unit, FaultInjector::Line line) override {
-    GloveEmulator& glove = *gloves_[unit];
-    switch (line) {
-      case FaultInjector::Line::Up:
-        if (unplugged_.count(unit) != 0) glove.replug();
-        unplugged_.erase(unit);
-        glove.set_silent(false);
-        break;
-      case FaultInjector::Line::Silent: glove.set_silent(true); break;
-      case FaultInjector::Line::Unplugged:
-        glove.unplug();
-        unplugged_.insert(unit);
-        break;
-    }
+    set_serial_line(*gloves_[unit], unit, line, unplugged_);
   }
 
  private:

@@ -29,19 +29,7 @@ class ThreeSpaceRig final : public FaultRig {
   int unit_of(size_t spec_index, const dx_sample&) const override { return static_cast<int>(spec_index); }
 
   void set_line(size_t unit, FaultInjector::Line line) override {
-    ThreeSpaceEmulator& e = *units_[unit];
-    switch (line) {
-      case FaultInjector::Line::Up:
-        if (unplugged_.count(unit) != 0) e.replug();
-        unplugged_.erase(unit);
-        e.set_silent(false);
-        break;
-      case FaultInjector::Line::Silent: e.set_silent(true); break;
-      case FaultInjector::Line::Unplugged:
-        e.unplug();
-        unplugged_.insert(unit);
-        break;
-    }
+    set_serial_line(*units_[unit], unit, line, unplugged_);
   }
 
  private:

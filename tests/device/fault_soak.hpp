@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,23 @@ class FaultRig {
   // Puts unit `unit` into `line` (returns once it is so: a replugged port exists again).
   virtual void set_line(size_t unit, FaultInjector::Line line) = 0;
 };
+
+// set_line for a serial emulator with set_silent(), unplug() and replug(): `unplugged` holds
+// the units whose port is gone, so Up replugs only those.
+template <class Emulator>
+void set_serial_line(Emulator& emulator, size_t unit, FaultInjector::Line line, std::set<size_t>& unplugged) {
+  switch (line) {
+    case FaultInjector::Line::Up:
+      if (unplugged.erase(unit) != 0) emulator.replug();
+      emulator.set_silent(false);
+      break;
+    case FaultInjector::Line::Silent: emulator.set_silent(true); break;
+    case FaultInjector::Line::Unplugged:
+      emulator.unplug();
+      unplugged.insert(unit);
+      break;
+  }
+}
 
 // One rig per driver; each unit's packets go through injectors[unit].
 std::unique_ptr<FaultRig> make_threespace_rig(const FaultSoakOptions& options, std::vector<FaultInjector*> injectors);
