@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer targets of tests/fuzz (issue 13; docs/CONTRIBUTING.md "Fuzzing").
 #
-#   tools/fuzz.sh [TARGET] [--seconds S] [--runs N] [--build DIR] [--keep-corpus]
+#   tools/fuzz.sh [TARGET] [--seconds S] [--runs N] [--build DIR] [--keep-corpus] [--no-build]
 #
 # TARGET: one target (gltf, bvh, ..., see --list); all of them when omitted. Each runs S
 # seconds (default 60), or N executions with --runs (a long run: --runs 10000000), over its seed
 # corpus: fuzz_seeds writes the seeds into DIR/fuzz-work/TARGET/corpus (with the saved inputs of
 # tests/fuzz/regressions/TARGET), so nothing committed grows; --keep-corpus goes on from the
 # corpus a previous run left there. The fuzz build folder (default build-fuzz: clang, ASan,
-# UBSan, -DDEIXIS_FUZZ=ON) is configured when missing and its fuzz targets built.
+# UBSan, -DDEIXIS_FUZZ=ON) is configured when missing and its fuzz targets built (--no-build:
+# run the executables as they are, for a long run while the sources change). Scratch files go
+# to a RAM folder (/dev/shm) where there is one: the database targets run twice as fast.
 #
 # A finding is a crash or sanitizer report, an input taking more than 1 s, or more than 2 GB of
 # memory; libFuzzer saves the input in DIR/fuzz-work/TARGET/findings/. Prints one line per
@@ -26,17 +28,18 @@ declare -A MAX_LEN=(
 TARGETS=(gltf bvh scenario vest orientation_csv dxrec gesture_db threespace slimevr glove5dt wiimote)
 
 usage() {
-  sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 }
 
-target="" seconds=60 runs="" build=build-fuzz keep=0
+target="" seconds=60 runs="" build=build-fuzz keep=0 build_first=1
 while (($#)); do
   case "$1" in
     --seconds) seconds=${2:?--seconds needs a value}; shift 2 ;;
     --runs) runs=${2:?--runs needs a value}; shift 2 ;;
     --build) build=${2:?--build needs a folder}; shift 2 ;;
     --keep-corpus) keep=1; shift ;;
+    --no-build) build_first=0; shift ;;
     --list) printf '%s\n' "${TARGETS[@]}"; exit 0 ;;
     -h|--help) usage ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; usage ;;
@@ -77,21 +80,32 @@ prepare_corpus() {  # target work
   fi
 }
 
+# TMPDIR of a run: the entries' scratch files, and whatever a killed run leaves. In RAM where
+# /dev/shm is writable (SQLite's syncs cost nothing there), else in the work folder.
+scratch_folder() {  # work
+  if [ -d /dev/shm ] && [ -w /dev/shm ]; then
+    mktemp -d /dev/shm/deixis-fuzz.XXXXXX && return
+  fi
+  mkdir -p "$1/tmp" && echo "$1/tmp"
+}
+
 # One target; prints its line and returns 1 on a finding.
 run_target() {  # target
   local name=$1 work="$build/fuzz-work/$1"
-  mkdir -p "$work/findings" "$work/tmp"
+  mkdir -p "$work/findings"
+  local scratch
+  scratch=$(scratch_folder "$work")
   prepare_corpus "$name" "$work"
   local limit=(-max_total_time="$seconds")
   [ -n "$runs" ] && limit=(-runs="$runs")
   local status=0
   touch "$work/started"
-  # TMPDIR: the entries' scratch files, and whatever a killed run leaves, stay in the work folder.
-  TMPDIR="$work/tmp" ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
+  TMPDIR="$scratch" ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
     UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
     "$build/bin/fuzz/fuzz_$name" -max_len="${MAX_LEN[$name]}" -timeout=1 -rss_limit_mb=2048 \
     "${limit[@]}" -print_final_stats=1 -artifact_prefix="$work/findings/" "$work/corpus" \
     >"$work/log.txt" 2>&1 || status=$?
+  [ "$scratch" = "$work/tmp" ] || rm -rf "$scratch"
   local executions per_second coverage features corpus_size
   executions=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log.txt" | tail -1)
   per_second=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$work/log.txt" | tail -1)
@@ -108,7 +122,13 @@ run_target() {  # target
   fi
 }
 
-configure_and_build
+if ((build_first)); then
+  configure_and_build
+else
+  for name in "${selected[@]}"; do
+    [ -x "$build/bin/fuzz/fuzz_$name" ] || { echo "fuzz.sh: --no-build: $build/bin/fuzz/fuzz_$name is not built" >&2; exit 2; }
+  done
+fi
 printf '%-16s %12s %10s %8s %8s %8s  %s\n' target executions 'exec/s' cov ft corpus result
 failed=0
 for name in "${selected[@]}"; do
