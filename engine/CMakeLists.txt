@@ -21,4 +21,5 @@ add_subdirectory(ops)  # host-side clients of the plugins' operations (needs ges
 if(TARGET deixis_render)
   add_subdirectory(runtime)
 endif()
+add_subdirectory(editor)  # the scenario editor (`deixis run --edit`): its model, and its in-app glue
 add_subdirectory(app)

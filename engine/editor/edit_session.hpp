@@ -1,0 +1,96 @@
+#pragma once
+// The scenario being edited: the Scenario data, its file, what is selected, and every edit
+// the editor can make, each validated as the loader validates (a bad edit is refused with the
+// loader's message and changes nothing) and recorded in the EditHistory for undo and redo.
+// No window: the app's panel and handles call these (engine/editor/editor_feature.cpp), and
+// tests/editor calls them directly.
+#include <optional>
+#include <string>
+
+#include "deixis/core/error.hpp"
+#include "deixis/editor/edit_history.hpp"
+
+namespace dx::editor {
+
+// What the handles and the panel act on.
+struct EditTarget {
+  enum Kind { None, Object, Trainer } kind = None;
+  size_t object = 0;  // Object: index into Scenario::objects
+  bool operator==(const EditTarget&) const = default;
+};
+
+class EditSession {
+ public:
+  // Loads `path` with the strict loader (errors name the JSON path).
+  static Result<EditSession> open(const std::string& path);
+  EditSession(Scenario scenario, std::string path);
+
+  const Scenario& scenario() const { return scenario_; }
+  const std::string& path() const { return path_; }
+  // Changes on every edit, undo, redo, open and save-as: what the app compares to know when
+  // to rebuild its world from scenario().
+  uint64_t revision() const { return revision_; }
+  bool dirty() const { return !history_.at_saved(); }
+  const EditHistory& history() const { return history_; }
+
+  // ---- selection ----
+  const EditTarget& selection() const { return selection_; }
+  void select(EditTarget target);
+  void select_object(int index);  // -1 (or out of range): nothing
+  const ScenarioObject* selected_object() const;
+  // The selection's placement (the trainer's, or the object's); nullopt when none.
+  std::optional<ScenarioTransform> selected_transform() const;
+
+  // ---- edits (each one undo step; `merge_key` != 0 merges the frames of one gesture) ----
+  Status set_transform(const EditTarget& target, const ScenarioTransform& transform, uint64_t merge_key = 0);
+  // Replaces object `index` (colour, size, anchor, ...); the label names the change.
+  Status set_object(size_t index, const ScenarioObject& object, const std::string& what, uint64_t merge_key = 0);
+  Status set_anchor(size_t index, std::optional<glm::vec3> anchor_local, uint64_t merge_key = 0);
+  Status rename(size_t index, const std::string& name);
+  Status set_selectable(size_t index, bool selectable);
+  // A copy beside the original (a free name "NAME_2", 0.3 m along +X); selects it.
+  Result<size_t> duplicate(size_t index);
+  // Refused while a training sequence points at the object (the loader's message).
+  Status remove(size_t index);
+  // A primitive of the default size standing on the floor at `floor_point`; selects it.
+  Result<size_t> add_primitive(ScenarioShape shape, const glm::vec3& floor_point);
+  // A glTF/GLB prop from `file` (absolute, or relative to the current folder), stored relative
+  // to the scenario; refused outside the scenario's content folder or when it does not load.
+  Result<size_t> add_prop(const std::string& file, const glm::vec3& floor_point);
+  // The camera `name` (added, or replaced when it exists) at this view.
+  Status save_camera(const std::string& name, const glm::vec3& position, const glm::vec3& target, float fov_deg);
+  Status set_lights(const ScenarioLights& lights, uint64_t merge_key = 0);
+
+  bool undo();  // false: nothing to undo
+  bool redo();
+
+  // Writes through save_scenario (temporary file + rename): the loader's exact round trip.
+  Status save();
+  // Saves to `path` and edits that file from now on; relative paths in the scenario are
+  // rewritten for the new folder (and must stay inside its content folder).
+  Status save_as(const std::string& path);
+
+  // A name no object has: `base`, else base_2, base_3, ...
+  std::string free_object_name(const std::string& base) const;
+
+ private:
+  // Validates `record` applied to a copy; on success pushes it (applied) and bumps the revision.
+  Status commit(EditRecord record);
+  Status replace_object(size_t index, ScenarioObject object, std::string label, uint64_t merge_key);
+  Result<size_t> insert_object(ScenarioObject object, const std::string& label);
+  // Keeps the selection on the same object across an insertion or deletion before it.
+  void follow_change(const Change& change, bool forwards);
+
+  Scenario scenario_;
+  std::string path_;
+  EditHistory history_;
+  EditTarget selection_;
+  uint64_t revision_ = 1;
+};
+
+// A prop's path as a scenario at `scenario_file` stores it: relative to the scenario's folder,
+// inside its content folder (content_root.hpp), a file that loads as glTF. `field` names the
+// input in errors.
+Result<std::string> prop_path_for(const std::string& scenario_file, const std::string& field, const std::string& file);
+
+}  // namespace dx::editor
