@@ -1,4 +1,5 @@
-// `deixis scenario new|list|add|set|remove|validate FILE ...`: scripted editing of scenario files
+// `deixis scenario new|list|add|set|remove|validate FILE ...` and `scenario sequence add|remove|list`,
+// `scenario step add|remove` (training sequences): scripted editing of scenario files
 // (docs/scenarios.md). Every edit loads the file with the strict loader, applies the change,
 // validates the result as the loader would and writes it through save_scenario (a temporary
 // file renamed over the original): a bad argument leaves the file byte for byte as it was.
@@ -261,6 +262,132 @@ void print_object(const ScenarioObject& o, bool json, const char* what) {
               o.selectable ? "" : ", not selectable");
 }
 
+// ---- Sequences ----------------------------------------------------------------------------
+
+// The step `step add` (and `sequence add`, for the first step) builds: exactly one of the type
+// options; numbers parsed here (malformed: usage), ranges and references checked by the loader.
+struct StepEdits {
+  std::string point, caption, hold, look_at_camera, camera, hold_s, offscreen_s, at;
+  bool wait_click = false;
+  CLI::Option* caption_option = nullptr;  // given: a caption step, even with "" (which clears)
+};
+
+void add_step_options(CLI::App* command, StepEdits& e) {
+  command->add_option("--point", e.point, "A point step: the trainer points at this selectable object");
+  e.caption_option = command->add_option("--caption", e.caption, "A caption step: the text shown from here on (\"\" clears)");
+  command->add_option("--hold", e.hold, "A hold step: stand still for SECONDS (> 0)");
+  command->add_flag("--wait-click", e.wait_click, "A wait_click step: wait for a click or a key (offscreen: --offscreen-s)");
+  command->add_option("--look-at-camera", e.look_at_camera, "A look_at_camera step: look at the camera for SECONDS (> 0)");
+  command->add_option("--camera", e.camera, "A camera step: cut to this scenario camera");
+  command->add_option("--hold-s", e.hold_s, "Point steps: hold the stroke posture SECONDS (default 0)");
+  command->add_option("--offscreen-s", e.offscreen_s, "wait_click steps: the pause of an offscreen render (default 1)");
+}
+
+// A duration in seconds (its range is the loader's: [0, 600], > 0 where the type needs it).
+std::optional<Failure> parse_seconds(const std::string& option, const std::string& text, float& out) {
+  char* stop = nullptr;
+  out = text.empty() ? NAN : std::strtof(text.c_str(), &stop);
+  if (text.empty() || *stop != '\0' || !std::isfinite(out))
+    return usage(fmt::format("{} '{}': expected a number of seconds, e.g. 1.5", option, text));
+  return std::nullopt;
+}
+
+// Exactly one step type; the modifiers only with their type.
+std::optional<Failure> build_step(const StepEdits& e, SequenceStep& st) {
+  const bool caption = e.caption_option && e.caption_option->count() > 0;
+  const int types = int(!e.point.empty()) + int(caption) + int(!e.hold.empty()) + int(e.wait_click) +
+                    int(!e.look_at_camera.empty()) + int(!e.camera.empty());
+  if (types != 1)
+    return usage("give exactly one step: --point NAME, --caption TEXT, --hold S, --wait-click, --look-at-camera S or --camera NAME");
+  if (!e.hold_s.empty() && e.point.empty()) return usage("--hold-s is for --point steps");
+  if (!e.offscreen_s.empty() && !e.wait_click) return usage("--offscreen-s is for --wait-click steps");
+  st = SequenceStep{};
+  if (!e.point.empty()) {
+    st.type = SequenceStepType::kPoint;
+    st.object = e.point;
+    if (!e.hold_s.empty()) return parse_seconds("--hold-s", e.hold_s, st.seconds);
+  } else if (caption) {
+    st.type = SequenceStepType::kCaption;
+    st.text = e.caption;
+  } else if (!e.hold.empty()) {
+    st.type = SequenceStepType::kHold;
+    return parse_seconds("--hold", e.hold, st.seconds);
+  } else if (e.wait_click) {
+    st.type = SequenceStepType::kWaitClick;
+    st.seconds = 1.0f;  // the loader's default
+    if (!e.offscreen_s.empty()) return parse_seconds("--offscreen-s", e.offscreen_s, st.seconds);
+  } else if (!e.look_at_camera.empty()) {
+    st.type = SequenceStepType::kLookAtCamera;
+    return parse_seconds("--look-at-camera", e.look_at_camera, st.seconds);
+  } else {
+    st.type = SequenceStepType::kCamera;
+    st.camera = e.camera;
+  }
+  return std::nullopt;
+}
+
+// "2" -> 2: a whole number from 0 (malformed: usage).
+std::optional<Failure> parse_index(const std::string& option, const std::string& text, size_t& out) {
+  char* stop = nullptr;
+  const unsigned long long value = text.empty() || text[0] == '-' ? 0 : std::strtoull(text.c_str(), &stop, 10);
+  if (text.empty() || text[0] == '-' || *stop != '\0' || value > 100000)
+    return usage(fmt::format("{} '{}': expected a step index, 0 or more", option, text));
+  out = size_t(value);
+  return std::nullopt;
+}
+
+std::string sequence_names(const Scenario& s) {
+  std::string names;
+  for (const ScenarioSequence& q : s.sequences) names += (names.empty() ? "" : ", ") + q.name;
+  return names.empty() ? "none" : names;
+}
+
+Result<ScenarioSequence*> find_sequence(Scenario& s, const std::string& name) {
+  for (ScenarioSequence& q : s.sequences)
+    if (q.name == name) return &q;
+  return make_error("{}: no sequence '{}' (sequences: {})", s.source_path, name, sequence_names(s));
+}
+
+// A step as the file stores it (every key of its type), with its index first.
+ordered step_json(const SequenceStep& st, size_t index) {
+  ordered j = {{"index", index}, {"type", sequence_step_type_name(st.type)}};
+  switch (st.type) {
+    case SequenceStepType::kPoint:
+      j["object"] = st.object;
+      j["hold_s"] = shortest(st.seconds);
+      break;
+    case SequenceStepType::kCaption: j["text"] = st.text; break;
+    case SequenceStepType::kHold:
+    case SequenceStepType::kLookAtCamera: j["seconds"] = shortest(st.seconds); break;
+    case SequenceStepType::kWaitClick: j["offscreen_s"] = shortest(st.seconds); break;
+    case SequenceStepType::kCamera: j["camera"] = st.camera; break;
+  }
+  return j;
+}
+
+ordered sequence_json(const ScenarioSequence& q) {
+  ordered steps = ordered::array();
+  for (size_t i = 0; i < q.steps.size(); ++i) steps.push_back(step_json(q.steps[i], i));
+  return {{"name", q.name}, {"steps", steps}};
+}
+
+// "2 point valve_wheel (hold 0.5 s)": one line per step for people.
+std::string step_text(const SequenceStep& st, size_t index) {
+  const char* type = sequence_step_type_name(st.type);
+  switch (st.type) {
+    case SequenceStepType::kPoint: return fmt::format("{} {} {} (hold {} s)", index, type, st.object, st.seconds);
+    case SequenceStepType::kCaption: return fmt::format("{} {} \"{}\"", index, type, st.text);
+    case SequenceStepType::kCamera: return fmt::format("{} {} {}", index, type, st.camera);
+    case SequenceStepType::kWaitClick: return fmt::format("{} {} (offscreen {} s)", index, type, st.seconds);
+    default: return fmt::format("{} {} {} s", index, type, st.seconds);
+  }
+}
+
+void print_sequence(const ScenarioSequence& q) {
+  std::printf("sequence %s: %zu steps\n", q.name.c_str(), q.steps.size());
+  for (size_t i = 0; i < q.steps.size(); ++i) std::printf("  %s\n", step_text(q.steps[i], i).c_str());
+}
+
 // ---- Commands -----------------------------------------------------------------------------
 
 struct ScenarioJob {
@@ -344,7 +471,108 @@ struct ScenarioJob {
 
   int validate() const;
   int create() const;
+
+  // `sequence add|remove|list`, `step add|remove`: name, names and json as above.
+  std::string sequence;  // step: the sequence edited
+  StepEdits step;        // step add
+  StepEdits first_step;  // sequence add (its own options: each command registers its own)
+  std::string index;     // step remove: the step; step add: --at
+  int sequence_add() const;
+  int sequence_remove() const;
+  int sequence_list() const;
+  int step_add() const;
+  int step_remove() const;
 };
+
+// A new sequence needs its first step: the format has no empty sequences.
+int ScenarioJob::sequence_add() const {
+  SequenceStep first;
+  if (auto bad = build_step(first_step, first)) return report(*bad);
+  auto s = load();
+  if (!s) return report(failed(s.error().message));
+  if (name.empty()) return report(usage("sequence add: the name must not be empty"));
+  if (s->sequence(name)) return report(failed(fmt::format("{}: a sequence named '{}' exists already", file, name)));
+  s->sequences.push_back({name, {first}});
+  if (int code = save(*s); code != kExitOk) return code;
+  if (json) std::printf("%s\n", sequence_json(s->sequences.back()).dump(2).c_str());
+  else print_sequence(s->sequences.back());
+  return kExitOk;
+}
+
+int ScenarioJob::sequence_remove() const {
+  auto s = load();
+  if (!s) return report(failed(s.error().message));
+  for (const std::string& n : names)  // all checked before any is removed
+    if (!s->sequence(n)) return report(failed(fmt::format("{}: no sequence '{}' (sequences: {})", file, n, sequence_names(*s))));
+  for (const std::string& n : names) std::erase_if(s->sequences, [&](const ScenarioSequence& q) { return q.name == n; });
+  if (int code = save(*s); code != kExitOk) return code;
+  if (json) std::printf("%s\n", ordered({{"removed", names}}).dump(2).c_str());
+  else
+    for (const std::string& n : names) std::printf("removed sequence %s\n", n.c_str());
+  return kExitOk;
+}
+
+// Every sequence with its steps, or the one named.
+int ScenarioJob::sequence_list() const {
+  auto s = load();
+  if (!s) return report(failed(s.error().message));
+  std::vector<const ScenarioSequence*> shown;
+  for (const ScenarioSequence& q : s->sequences)
+    if (name.empty() || q.name == name) shown.push_back(&q);
+  if (!name.empty() && shown.empty())
+    return report(failed(fmt::format("{}: no sequence '{}' (sequences: {})", file, name, sequence_names(*s))));
+  if (json) {
+    ordered doc = {{"sequences", ordered::array()}};
+    for (const ScenarioSequence* q : shown) doc["sequences"].push_back(sequence_json(*q));
+    std::printf("%s\n", doc.dump(2).c_str());
+    return kExitOk;
+  }
+  for (const ScenarioSequence* q : shown) print_sequence(*q);
+  return kExitOk;
+}
+
+int ScenarioJob::step_add() const {
+  SequenceStep st;
+  if (auto bad = build_step(step, st)) return report(*bad);
+  size_t at = 0;
+  if (!index.empty())
+    if (auto bad = parse_index("--at", index, at)) return report(*bad);
+  auto s = load();
+  if (!s) return report(failed(s.error().message));
+  auto q = find_sequence(*s, sequence);
+  if (!q) return report(failed(q.error().message));
+  std::vector<SequenceStep>& steps = (*q)->steps;
+  if (index.empty()) at = steps.size();
+  if (at > steps.size())
+    return report(failed(fmt::format("{}: --at {}: sequence '{}' has {} steps (--at 0 to {})", file, at, sequence,
+                                     steps.size(), steps.size())));
+  steps.insert(steps.begin() + std::ptrdiff_t(at), st);
+  if (int code = save(*s); code != kExitOk) return code;
+  if (json) std::printf("%s\n", step_json(st, at).dump(2).c_str());
+  else std::printf("added step %s to %s\n", step_text(st, at).c_str(), sequence.c_str());
+  return kExitOk;
+}
+
+int ScenarioJob::step_remove() const {
+  size_t at = 0;
+  if (auto bad = parse_index("INDEX", index, at)) return report(*bad);
+  auto s = load();
+  if (!s) return report(failed(s.error().message));
+  auto q = find_sequence(*s, sequence);
+  if (!q) return report(failed(q.error().message));
+  std::vector<SequenceStep>& steps = (*q)->steps;
+  if (at >= steps.size())
+    return report(failed(fmt::format("{}: sequence '{}' has no step {} (steps 0 to {})", file, sequence, at, steps.size() - 1)));
+  if (steps.size() == 1)
+    return report(failed(fmt::format("{}: step {} is the last of sequence '{}' (a sequence has at least one step; "
+                                     "remove the sequence with `scenario sequence remove`)", file, at, sequence)));
+  const SequenceStep removed = steps[at];
+  steps.erase(steps.begin() + std::ptrdiff_t(at));
+  if (int code = save(*s); code != kExitOk) return code;
+  if (json) std::printf("%s\n", ordered({{"removed", step_json(removed, at)}}).dump(2).c_str());
+  else std::printf("removed step %s from %s\n", step_text(removed, at).c_str(), sequence.c_str());
+  return kExitOk;
+}
 
 // The files a scenario names must exist and load: the loader checks the JSON only.
 Status check_files(const Scenario& s) {
@@ -410,9 +638,38 @@ CLI::App* subcommand(CLI::App* parent, const char* name, const char* what, Scena
   return command;
 }
 
+// `scenario sequence add|remove|list FILE ...` and `scenario step add|remove FILE SEQUENCE ...`.
+void setup_sequence_commands(CLI::App* scenario, AppContext& context, const std::shared_ptr<ScenarioJob>& job) {
+  CLI::App* sequence = scenario->add_subcommand("sequence", "Training sequences: add, remove, list");
+  sequence->require_subcommand(1);
+  CLI::App* add = subcommand(sequence, "add", "Add a sequence with its first step", *job, &ScenarioJob::sequence_add, context, job);
+  add->add_option("NAME", job->name, "The new sequence's name (unique)")->required();
+  add_step_options(add, job->first_step);
+  add->add_flag("--json", job->json, "Print the sequence as `sequence list --json` does");
+  CLI::App* remove = subcommand(sequence, "remove", "Remove sequences", *job, &ScenarioJob::sequence_remove, context, job);
+  remove->add_option("NAME", job->names, "Sequences to remove")->required();
+  remove->add_flag("--json", job->json, "Print {removed: [names]}");
+  CLI::App* list = subcommand(sequence, "list", "List the sequences and their steps", *job, &ScenarioJob::sequence_list, context, job);
+  list->add_option("NAME", job->name, "Only this sequence");
+  list->add_flag("--json", job->json, "Print {sequences: [{name, steps: [{index, type, ...the file's keys}]}]}");
+
+  CLI::App* step = scenario->add_subcommand("step", "Steps of a training sequence: add, remove");
+  step->require_subcommand(1);
+  CLI::App* step_add = subcommand(step, "add", "Add a step (appended, or inserted before --at INDEX)", *job,
+                                  &ScenarioJob::step_add, context, job);
+  step_add->add_option("SEQUENCE", job->sequence, "The sequence")->required();
+  add_step_options(step_add, job->step);
+  step_add->add_option("--at", job->index, "Insert before this step (0: first; default: append)");
+  step_add->add_flag("--json", job->json, "Print the step as `sequence list --json` does");
+  CLI::App* step_remove = subcommand(step, "remove", "Remove a step", *job, &ScenarioJob::step_remove, context, job);
+  step_remove->add_option("SEQUENCE", job->sequence, "The sequence")->required();
+  step_remove->add_option("INDEX", job->index, "The step's index (0: first)")->required();
+  step_remove->add_flag("--json", job->json, "Print {removed: step}");
+}
+
 void setup_scenario(CLI::App& root, AppContext& context) {
   auto job = std::make_shared<ScenarioJob>();
-  CLI::App* scenario = root.add_subcommand("scenario", "Edit scenario files from scripts: new, list, add, set, remove, validate");
+  CLI::App* scenario = root.add_subcommand("scenario", "Edit scenario files from scripts: new, list, add, set, remove, validate, sequence, step");
   scenario->require_subcommand(1);
   CLI::App* create = subcommand(scenario, "new", "Create a scenario: the trainer, a camera and a floor", *job,
                                 &ScenarioJob::create, context, job);
@@ -438,6 +695,7 @@ void setup_scenario(CLI::App& root, AppContext& context) {
   CLI::App* validate = subcommand(scenario, "validate", "Check a scenario as the loader does, and that its files load",
                                   *job, &ScenarioJob::validate, context, job);
   validate->add_flag("--json", job->json, "Print {file, ok, error, objects, sequences}");
+  setup_sequence_commands(scenario, context, job);
 }
 
 }  // namespace
