@@ -8,7 +8,7 @@ if(TARGET deixis_runtime)
   # `deixis run`: the runtime, with pointing as its systems (blend.inverse via engine/ops).
   # Demonstration (`deixis demonstrate`, `deixis run --demonstrate`): engine/demo through its systems.
   target_sources(deixis PRIVATE pointing_session.cpp pointing_systems.cpp demonstration_feature.cpp)
-  target_link_libraries(deixis PRIVATE deixis_runtime deixis_demo)
+  target_link_libraries(deixis PRIVATE deixis_runtime deixis_demo deixis_editor_ui)  # deixis_editor_ui: `run --edit`
 endif()
 target_compile_definitions(deixis PRIVATE DEIXIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                           DEIXIS_VERSION="${PROJECT_VERSION}")

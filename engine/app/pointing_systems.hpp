@@ -21,6 +21,7 @@ class PointingFeature {
   bool available() const { return session_->available(); }
   const std::string& load_error() const { return session_->load_error(); }
   const PointingSession& session() const { return *session_; }
+  PointingSession& session() { return *session_; }  // the sequence player's point steps
   void reload() { session_->reload(); }
 
  private:

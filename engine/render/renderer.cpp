@@ -13,6 +13,7 @@
 
 #include "deixis/anim/fk.hpp"
 #include "deixis/render/skinning.hpp"
+#include "deixis/render/ui_panels.hpp"
 
 namespace dx::render {
 namespace {
@@ -756,6 +757,7 @@ Status Renderer::Impl::init_ui() {
   io.DisplaySize = ImVec2(float(width), float(height));
   ImGui::StyleColorsDark();
   ImGui::GetStyle().WindowRounding = 4.0f;
+  add_ui_fonts(float(height));  // the panels' font and a sharp caption font (ui_panels.hpp)
   ImGui_ImplVulkan_InitInfo init{};
   init.Instance = gpu->instance();
   init.PhysicalDevice = gpu->physical_device();

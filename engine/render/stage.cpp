@@ -98,29 +98,37 @@ Status add_scenario(Renderer& renderer, const Scenario& scenario, Stage& stage) 
     stage.cameras.push_back({c.name, camera});
   }
   for (const ScenarioObject& o : scenario.objects) {
-    ObjectDraw draw;
-    draw.name = o.name;
-    draw.color = o.color;
-    draw.selectable = o.selectable;
-    draw.anchor = o.anchor_world();
+    ModelId mesh = -1;
     if (o.shape == ScenarioShape::kMesh) {
       auto id = load_model(renderer, scenario.resolve(o.mesh), stage.warnings);
       if (!id) return id.error();
-      draw.model = *id;
-      draw.transform = o.transform.matrix();
-      draw.local_min = renderer.model_info(*id).bounds_min;
-      draw.local_max = renderer.model_info(*id).bounds_max;
-    } else {
-      draw.shape = to_shape(o.shape);
-      // Unit shapes scaled to the object's size: the unit cube is then the object's bounds.
-      draw.transform = o.transform.matrix() * glm::scale(glm::mat4(1.0f), o.size);
+      mesh = *id;
     }
-    stage.scene.objects.push_back(std::move(draw));
+    stage.scene.objects.push_back(object_draw(o, mesh, renderer));
   }
   return {};
 }
 
 }  // namespace
+
+ObjectDraw object_draw(const ScenarioObject& o, ModelId mesh_model, const Renderer& renderer) {
+  ObjectDraw draw;
+  draw.name = o.name;
+  draw.color = o.color;
+  draw.selectable = o.selectable;
+  draw.anchor = o.anchor_world();
+  if (o.shape == ScenarioShape::kMesh && mesh_model >= 0) {
+    draw.model = mesh_model;
+    draw.transform = o.transform.matrix();
+    draw.local_min = renderer.model_info(mesh_model).bounds_min;
+    draw.local_max = renderer.model_info(mesh_model).bounds_max;
+  } else {
+    draw.shape = to_shape(o.shape);
+    // Unit shapes scaled to the object's size: the unit cube is then the object's bounds.
+    draw.transform = o.transform.matrix() * glm::scale(glm::mat4(1.0f), o.size);
+  }
+  return draw;
+}
 
 Result<Stage> load_stage(Renderer& renderer, const StageOptions& options) {
   Stage stage;

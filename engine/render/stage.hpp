@@ -9,6 +9,10 @@
 #include "deixis/render/renderer.hpp"
 #include "deixis/render/scene.hpp"
 
+namespace dx {
+struct ScenarioObject;  // deixis/asset/scenario.hpp
+}  // namespace dx
+
 namespace dx::render {
 
 struct NamedCamera {
@@ -36,6 +40,11 @@ struct Stage {
 };
 
 Result<Stage> load_stage(Renderer& renderer, const StageOptions& options);
+
+// How a scenario object is drawn: a unit shape scaled to its size, or `mesh_model` (the
+// renderer's copy of its glTF file; required for a mesh object). The editor redraws edited
+// objects with it.
+ObjectDraw object_draw(const ScenarioObject& object, ModelId mesh_model, const Renderer& renderer);
 
 // Parses "WxH" (e.g. 640x480) for --size; each side 1..16384.
 Result<glm::uvec2> parse_size(const std::string& text);

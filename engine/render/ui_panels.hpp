@@ -29,4 +29,16 @@ struct UiState {
 // Draws the panels; edits scene.selected (through on_select when set) and scene.debug.enabled.
 void draw_panels(Scene& scene, UiState& state);
 
+// Training-sequence captions (`deixis render sequence`, the Sequence panel of `deixis run`):
+// white text on a translucent box at the bottom centre of the view, wrapped to its width,
+// 1/24 of the view's height tall (at least 13 px).
+float caption_pixels(float view_height);
+// Adds the UI's default font and a caption font rasterized at caption_pixels(view_height) (so
+// captions are sharp, not a scaled 13-px bitmap): DejaVu Sans when its file is installed
+// (Debian's fonts-dejavu-core), else ImGui's built-in font at that size. Called by the renderer
+// between ImGui::CreateContext and building the font atlas.
+void add_ui_fonts(float view_height);
+// Draws `text` ("" draws nothing) on ImGui's foreground draw list; inside an ImGui frame.
+void draw_caption(const std::string& text);
+
 }  // namespace dx::render

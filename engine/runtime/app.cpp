@@ -212,6 +212,7 @@ const render::Stage& App::stage() const { return impl_->stage; }
 PluginHost& App::host() { return impl_->host; }
 bool App::windowed() const { return impl_->frontend->windowed(); }
 void App::add_panel(std::function<void()> panel) { impl_->panels.push_back(std::move(panel)); }
+void App::set_close_guard(std::function<bool(bool)> guard) { impl_->frontend->set_close_guard(std::move(guard)); }
 const AppResult& App::result() const { return impl_->result; }
 
 int App::open_device(const DeviceSpec& spec) {

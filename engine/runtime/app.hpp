@@ -87,6 +87,8 @@ class App {
   bool windowed() const;
   // Extra ImGui panels (features): drawn in the window after the standard ones.
   void add_panel(std::function<void()> panel);
+  // Decides, every frame, whether the window closes (Frontend::set_close_guard).
+  void set_close_guard(std::function<bool(bool close_requested)> guard);
 
   // Frames until the window closes or options.frames are drawn.
   Status run();

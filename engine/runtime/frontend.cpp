@@ -163,7 +163,10 @@ bool WindowFrontend::collect(FrameInput& input) {
   if (scroll_.steps != 0.0f && !ui_wants) input.zoom += scroll_.steps;
   scroll_.steps = 0.0f;
   if (glfwGetKey(handle, GLFW_KEY_ESCAPE) == GLFW_PRESS) window_->request_close();
-  return !window_->should_close();
+  if (!close_guard_) return !window_->should_close();
+  const bool close = close_guard_(window_->should_close());
+  if (!close) glfwSetWindowShouldClose(handle, GLFW_FALSE);  // the guard keeps it open (a prompt)
+  return !close;
 }
 
 void WindowFrontend::after_frame(int frames_drawn, bool drawn) {

@@ -40,6 +40,13 @@ class Frontend {
   virtual int minimised_waits() const = 0;
   virtual std::string frames_dir() const = 0;
   virtual void detach() = 0;
+  // Asked in every collect() whether to close now, with whether the user asked to (Escape, the
+  // window's close button): the editor keeps the window open for its unsaved-changes prompt,
+  // and closes it after the prompt's answer. Without a guard a request closes at once.
+  void set_close_guard(std::function<bool(bool close_requested)> guard) { close_guard_ = std::move(guard); }
+
+ protected:
+  std::function<bool(bool close_requested)> close_guard_;
 };
 
 // The window when a display is reachable and `offscreen` is false; else offscreen, with

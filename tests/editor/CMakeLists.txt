@@ -10,7 +10,7 @@ gtest_discover_tests(editor_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOV
 
 add_executable(editor_window_tests editor_window_test.cpp ${PROJECT_SOURCE_DIR}/tests/xinput/x_session.cpp)
 target_include_directories(editor_window_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/xinput)
-target_link_libraries(editor_window_tests PRIVATE deixis_asset deixis_render deixis_test_support GTest::gtest_main)
+target_link_libraries(editor_window_tests PRIVATE deixis_editor deixis_test_support GTest::gtest_main)
 add_dependencies(editor_window_tests deixis_shaders)
 if(TARGET deixis)
   add_dependencies(editor_window_tests deixis)

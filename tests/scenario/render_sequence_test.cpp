@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -13,6 +14,7 @@
 
 #include "deixis/asset/scenario.hpp"
 #include "deixis/render/image.hpp"
+#include "deixis/render/scene.hpp"
 #include "support/command.hpp"
 #include "support/plugins.hpp"
 
@@ -36,7 +38,7 @@ std::string write_room() {
   s->sequences = {
       {"two", {{T::kCaption, "", "Valve", "", 0}, {T::kPoint, kLeftTarget, "", "", 0.25f}, {T::kCaption, "", "", "", 0},
                {T::kPoint, kRightTarget, "", "", 0}}},
-      {"look", {{T::kHold, "", "", "", 0.25f}, {T::kLookAtCamera, "", "", "", 1}}},
+      {"look", {{T::kCamera, "", "", "side", 0}, {T::kHold, "", "", "", 0.25f}, {T::kLookAtCamera, "", "", "", 1}}},
       {"pause", {{T::kCamera, "", "", "side", 0}, {T::kHold, "", "", "", 0.5f}}},
   };
   const std::string path = temp_path("room.json").string();
@@ -130,6 +132,122 @@ TEST(RenderSequence, FramesMatchTheDurationAndTheRayReachesEachTargetAtItsStroke
   EXPECT_LT(without, with_caption / 4 + 1);
 }
 
+// Pixels that differ by more than a few levels in any channel between two frames.
+size_t changed_pixels(const std::string& a_png, const std::string& b_png) {
+  auto a = render::read_png(a_png), b = render::read_png(b_png);
+  if (!a || !b || a->pixels.size() != b->pixels.size()) return 0;
+  size_t changed = 0;
+  for (size_t i = 0; i + 3 < a->pixels.size(); i += 4)
+    changed += std::abs(a->pixels[i] - b->pixels[i]) + std::abs(a->pixels[i + 1] - b->pixels[i + 1]) +
+                   std::abs(a->pixels[i + 2] - b->pixels[i + 2]) > 12;
+  return changed;
+}
+
+// look_at_camera after a cut to the "side" camera (about 47 degrees to the trainer's right):
+// gaze.look turns the head to the camera's position read from the file, and back; the frames
+// of the look show the head moving while the standing body does not.
+TEST(RenderSequence, LookAtCameraTurnsTheHeadToTheCamera) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  const std::string room = write_room();
+  const fs::path out = temp_path("look");
+  fs::remove_all(out);
+  // Large enough for the head to cover some pixels.
+  auto result = test::run_deixis("render sequence --size 320x240 --fps " + std::to_string(int(kFps)) + " --scenario " + room +
+                                     " --sequence look --out " + out.string(), true);
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  std::ifstream in(out / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(summary.is_discarded());
+  const nlohmann::json& look = summary["steps"][2];
+  ASSERT_EQ(look["type"], "look_at_camera") << look.dump();
+  EXPECT_EQ(look["end_frame"].get<int>() - look["start_frame"].get<int>(), int(kFps)) << "one second at the frame rate";
+  EXPECT_EQ(summary["frames"].get<int>(), int(std::lround((0.25 + 1.0) * kFps)));
+  auto room_file = load_scenario(room);
+  ASSERT_TRUE(room_file.ok());
+  EXPECT_LT(glm::length(vec(look["look_at_world"]) - room_file->camera("side")->position), 1e-4f) << look.dump();
+  EXPECT_FALSE(look["gaze_limited"].get<bool>()) << look.dump();
+  EXPECT_LT(look["gaze_error_deg"].get<double>(), 3.0) << "the head faces the camera while held: " << look.dump();
+  EXPECT_GT(look["head_turn_deg"].get<double>(), 20.0) << "a real turn, not a nod: " << look.dump();
+  // The hold's last frame and the look's first are the same pose; the middle of the look is not.
+  const int first = look["start_frame"].get<int>();
+  EXPECT_LT(changed_pixels(frame_file(out, first - 1), frame_file(out, first)), 20u);
+  EXPECT_GT(changed_pixels(frame_file(out, first), frame_file(out, first + int(kFps) / 2)), 20u) << "the head turned";
+}
+
+// The finger ray's colour (PointingSession's kRayColor 1, 0.3, 0.1: 255, 76, 26 in the PNG, a
+// little lighter where the thin line blends with what is behind it): strong red, far less green,
+// little blue. The selection's highlight (226, 185, 97) and the target marker (yellow) are not.
+bool ray_coloured(const uint8_t* p) { return p[0] > 200 && p[0] - p[1] > 90 && p[2] < 90 && p[1] >= p[2]; }
+
+// Whether a pixel within `radius` of `at` is ray-coloured in `with` and differs from `without`
+// (the same frame rendered without the overlay), so it is the drawn ray, not the scene.
+bool ray_near(const render::RgbaImage& with, const render::RgbaImage& without, glm::vec2 at, int radius) {
+  for (int dy = -radius; dy <= radius; ++dy)
+    for (int dx = -radius; dx <= radius; ++dx) {
+      const int x = int(std::lround(at.x)) + dx, y = int(std::lround(at.y)) + dy;
+      if (x < 0 || y < 0 || x >= int(with.width) || y >= int(with.height)) continue;
+      const size_t i = 4 * (size_t(y) * with.width + size_t(x));
+      if (ray_coloured(&with.pixels[i]) && std::memcmp(&with.pixels[i], &without.pixels[i], 3) != 0) return true;
+    }
+  return false;
+}
+
+// Where the scenario camera `name` shows a world point in a width x height image.
+glm::vec2 project(const Scenario& s, const std::string& name, glm::vec3 p, glm::vec2 size) {
+  const ScenarioCamera& c = *s.camera(name);
+  render::Camera camera;
+  camera.position = c.position;
+  camera.target = c.target;
+  camera.fov_y_deg = c.fov_deg;
+  const glm::vec4 clip = camera.projection(size.x / size.y) * camera.view() * glm::vec4(p, 1.0f);
+  const glm::vec2 ndc = glm::vec2(clip) / clip.w;  // Vulkan: y down
+  return {(ndc.x * 0.5f + 0.5f) * size.x, (ndc.y * 0.5f + 0.5f) * size.y};
+}
+
+// The stroke frames themselves: the ray drawn in the frame (its pixels, where the same frame
+// without the overlay has none) passes through the target anchor, projected by the scenario's
+// camera, and goes on beyond it as drawn. (The fingertip is only centimetres from the valve at
+// the stroke, so the stretch behind the target is the part of the ray that shows.)
+TEST(RenderSequence, TheStrokeFramesShowTheFingerRayReachingEachTarget) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  const std::string room = write_room();
+  const fs::path with = temp_path("ray_with"), without = temp_path("ray_without");
+  const std::string args = "render sequence --size 320x240 --fps 4 --scenario " + room + " --sequence two --out ";
+  ASSERT_EQ(test::run_deixis(args + with.string(), true).exit_code, 0);
+  auto plain = test::run_deixis(args + without.string() + " --overlay none", true);
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  std::ifstream in(with / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(summary.is_discarded());
+  auto room_file = load_scenario(room);
+  ASSERT_TRUE(room_file.ok());
+  const glm::vec2 size(320.0f, 240.0f);
+  for (int i : {1, 3}) {
+    const auto& step = summary["steps"][size_t(i)];
+    const std::string object = step["object"].get<std::string>();
+    const int stroke = step["stroke_frame"].get<int>();
+    auto a = render::read_png(frame_file(with, stroke)), b = render::read_png(frame_file(without, stroke));
+    ASSERT_TRUE(a && b) << frame_file(with, stroke);
+    const glm::vec3 target = room_file->object(object)->anchor_world();
+    const glm::vec3 origin = vec(step["finger_ray"]["origin"]);
+    const glm::vec3 direction = glm::normalize(vec(step["finger_ray"]["direction"]));
+    const float to_target = glm::length(target - origin);
+    const glm::vec2 at_target = project(*room_file, "default", target, size);
+    const glm::vec2 beyond = project(*room_file, "default", origin + direction * (to_target + 0.16f), size);
+    ASSERT_GT(glm::length(beyond - at_target), 5.0f) << object << ": the drawn ray spans some pixels beyond the target";
+    EXPECT_TRUE(ray_near(*a, *b, at_target, 2)) << object << ": the drawn ray does not pass the target's pixel " << at_target.x
+                                                << "," << at_target.y;
+    for (float past_m : {0.08f, 0.16f})
+      EXPECT_TRUE(ray_near(*a, *b, project(*room_file, "default", origin + direction * (to_target + past_m), size), 2))
+          << object << ": no ray " << past_m << " m beyond the target";
+    size_t ray_pixels = 0;
+    for (size_t k = 0; k < a->pixels.size(); k += 4)
+      ray_pixels += ray_coloured(&a->pixels[k]) && std::memcmp(&a->pixels[k], &b->pixels[k], 3) != 0;
+    EXPECT_GT(ray_pixels, 3u);
+    EXPECT_LT(ray_pixels, a->pixels.size() / 4 / 50) << "the ray is a line, not a flood";
+  }
+}
+
 // The shipped tour stays renderable: every point step is synthesized and hits its target
 // (tiny frames at 2 fps: this checks the gestures, not the pictures).
 TEST(RenderSequence, TheDefaultTourRenders) {
@@ -156,10 +274,6 @@ TEST(RenderSequence, AStepThatCannotBeSynthesizedFailsWithItsIndexAndReason) {
   const std::string room = write_room();
   const fs::path out = temp_path("fail");
   fs::remove_all(out);
-  auto look = render_sequence("--scenario " + room + " --sequence look --out " + out.string());
-  EXPECT_EQ(look.exit_code, 1) << look.output;
-  EXPECT_NE(look.output.find("sequence 'look': step 1 (look_at_camera): cannot be synthesized"), std::string::npos)
-      << look.output;
   // No gesture database: the point step says which step, which object and why.
   auto no_db = render_sequence("--scenario " + room + " --sequence two --db /nonexistent/gestures.db --out " + out.string());
   EXPECT_EQ(no_db.exit_code, 1) << no_db.output;

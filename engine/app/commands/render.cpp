@@ -1,17 +1,17 @@
 // `deixis render`: one frame of a scenario offscreen, written as PNG.
 // `deixis render sequence`: a scenario's training sequence offscreen, as PNG frames, a JSON
 // summary and (with ffmpeg on PATH) an MP4; the trainer points through the same
-// PointingSession as `deixis run` (blend.inverse through the plugin host). docs/scenarios.md.
+// PointingSession as `deixis run` (blend.inverse through the plugin host) and looks at the
+// camera through gaze.look. docs/scenarios.md.
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cfloat>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
-#include <imgui.h>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -19,6 +19,7 @@
 #include "deixis/app/command.hpp"
 #include "deixis/app/pointing_session.hpp"
 #include "deixis/asset/scenario.hpp"
+#include "deixis/ops/gaze.hpp"
 #include "deixis/ops/operation.hpp"
 #include "deixis/render/renderer.hpp"
 #include "deixis/render/stage.hpp"
@@ -131,7 +132,14 @@ struct PlannedStep {
   int object = -1;          // point: index into the stage's objects
   double stroke_s = 0.0;    // point: the stroke, seconds after the step's start
   int stroke_frame = -1;    // point: the frame that shows the stroke
-  ordered result;           // point: what the summary reports about the stroke
+  ordered result;           // point: what the summary reports about the stroke; look: the gaze
+  // point: the gesture's skeleton, first and last poses (what the trainer stands in before and
+  // after it); look_at_camera: the skeleton and the motion of gaze.look, and the camera it faces.
+  const Skeleton* skeleton = nullptr;
+  Pose first_pose, last_pose;
+  float units_per_metre = 1.0f;
+  Motion look;
+  glm::vec3 camera_world{0.0f};
 };
 
 std::string step_label(const PlannedStep& p) {
@@ -141,6 +149,8 @@ std::string step_label(const PlannedStep& p) {
   if (st.type == SequenceStepType::kCamera) return fmt::format("step {} ({} {})", p.index, type, st.camera);
   return fmt::format("step {} ({})", p.index, type);
 }
+
+ordered vec_out(const glm::vec3& v) { return ordered::array({v.x, v.y, v.z}); }
 
 // The gesture's time at `local_s` into a point step: the stroke posture is held for `hold_s`.
 double gesture_time(double local_s, double stroke_s, double hold_s) {
@@ -175,6 +185,7 @@ struct SequenceRender {
   }
 
   Status plan(const ScenarioSequence& sequence, std::vector<PlannedStep>& steps);
+  Status plan_look(std::vector<PlannedStep>& steps, size_t index);
   Status render_step(PlannedStep& p, int total_frames);
   Status frame(int index);
   void record_stroke(PlannedStep& p);
@@ -182,6 +193,7 @@ struct SequenceRender {
 
 Status SequenceRender::plan(const ScenarioSequence& sequence, std::vector<PlannedStep>& steps) {
   double t = 0.0;
+  render::Camera camera = stage.scene.camera;  // the one each step starts with
   for (size_t i = 0; i < sequence.steps.size(); ++i) {
     PlannedStep p;
     p.index = i;
@@ -195,14 +207,25 @@ Status SequenceRender::plan(const ScenarioSequence& sequence, std::vector<Planne
         if (Status s = solve(p); !s) return s;
         p.stroke_s = stroke_s();
         duration = session->state().result->motion.duration() + p.step->seconds;
+        p.skeleton = &session->state().source->skeleton();
+        p.units_per_metre = session->state().source->units_per_metre;
+        p.first_pose = *session->pose(0.0);
+        p.last_pose = *session->pose(duration);
+        break;
+      }
+      case SequenceStepType::kCamera: {
+        auto named = std::find_if(stage.cameras.begin(), stage.cameras.end(), [&](const auto& c) { return c.name == p.step->camera; });
+        if (named == stage.cameras.end()) return make_error("{}: the stage has no camera of that name", step_label(p));
+        camera = named->camera;
         break;
       }
       case SequenceStepType::kLookAtCamera:
-        return make_error("{}: cannot be synthesized: no plugin operation turns the head to a point yet (gaze)", step_label(p));
+        p.camera_world = camera.position;
+        duration = p.step->seconds;
+        break;
       case SequenceStepType::kHold:
       case SequenceStepType::kWaitClick: duration = p.step->seconds; break;  // offscreen, nobody clicks: a pause
-      case SequenceStepType::kCaption:
-      case SequenceStepType::kCamera: break;                                    // take no time
+      case SequenceStepType::kCaption: break;                                   // takes no time
     }
     t += duration;
     p.end_s = t;
@@ -212,10 +235,50 @@ Status SequenceRender::plan(const ScenarioSequence& sequence, std::vector<Planne
       p.stroke_frame = std::clamp(int(std::lround((p.start_s + p.stroke_s) * job.fps)), p.start_frame, p.end_frame - 1);
     steps.push_back(std::move(p));
   }
+  // Looks need the poses around them: every gesture is solved by now.
+  for (size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].step->type == SequenceStepType::kLookAtCamera)
+      if (Status s = plan_look(steps, i); !s) return make_error("{}: cannot be synthesized: {}", step_label(steps[i]), s.message());
   return {};
 }
 
-ordered vec_out(const glm::vec3& v) { return ordered::array({v.x, v.y, v.z}); }
+// Without gestures the trainer stands as the stage shows it: its default animation at time 0
+// (Stage::update), or the rest pose.
+Pose still_pose(const render::ModelInfo& info) {
+  const int index = render::default_animation(info.model);
+  if (index < 0) return Pose::rest(info.model.skeleton);
+  const Motion& motion = info.model.animations[size_t(index)];
+  if (motion.joint_count != info.model.skeleton.size() || motion.frame_count() == 0) return Pose::rest(info.model.skeleton);
+  return sample(motion, 0.0);
+}
+
+// The trainer stands as the last gesture before the look ended (or as the first one after it
+// begins, which is how the sequence starts) and looks at the camera through gaze.look; the
+// camera's position goes to the plugin in the character's model space.
+Status SequenceRender::plan_look(std::vector<PlannedStep>& steps, size_t index) {
+  PlannedStep& look = steps[index];
+  const PlannedStep* before = nullptr;
+  const PlannedStep* after = nullptr;
+  for (size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].skeleton && steps[i].look.frame_count() == 0) {
+      if (i < index) before = &steps[i];
+      else if (!after) after = &steps[i];
+    }
+  const render::ModelInfo& model = renderer->model_info(trainer().model);
+  look.skeleton = before ? before->skeleton : after ? after->skeleton : &model.model.skeleton;
+  look.units_per_metre = before ? before->units_per_metre : after ? after->units_per_metre : 1.0f;
+  const Pose standing = before ? before->last_pose : after ? after->first_pose : still_pose(model);
+  ops::LookRequest request;
+  request.point = glm::vec3(glm::inverse(character.transform) * glm::vec4(look.camera_world, 1.0f)) * look.units_per_metre;
+  request.frames = size_t(std::max<long>(1, std::lround(look.step->seconds * job.fps)) + 1);
+  request.frame_rate = float(job.fps);
+  auto outcome = ops::look_at_point(*host, "render sequence", *look.skeleton, standing, request);
+  if (!outcome) return outcome.error();
+  look.look = std::move(outcome->motion);
+  look.result = {{"look_at_world", vec_out(look.camera_world)}, {"gaze_error_deg", outcome->error_deg},
+                 {"gaze_limited", outcome->limited}, {"head_turn_deg", outcome->correction_deg}};
+  return {};
+}
 
 // The finger ray drawn at the stroke frame against the target: where it passes closest to the
 // target (its end point), and how far from it.
@@ -237,22 +300,8 @@ void SequenceRender::record_stroke(PlannedStep& p) {
               {"pointing_error_deg", angle}};
 }
 
-void draw_caption(const std::string& text) {
-  if (text.empty()) return;
-  ImDrawList* draw = ImGui::GetForegroundDrawList();
-  const ImVec2 display = ImGui::GetIO().DisplaySize;
-  ImFont* font = ImGui::GetFont();
-  const float size = std::max(13.0f, display.y / 24.0f);  // readable at any --size
-  const float margin = 0.5f * size;
-  const ImVec2 extent = font->CalcTextSizeA(size, FLT_MAX, display.x - 4.0f * margin, text.c_str());
-  const ImVec2 at(0.5f * (display.x - extent.x), display.y - extent.y - 2.0f * margin);
-  draw->AddRectFilled(ImVec2(at.x - margin, at.y - 0.5f * margin), ImVec2(at.x + extent.x + margin, at.y + extent.y + 0.5f * margin),
-                      IM_COL32(0, 0, 0, 170), 0.4f * margin);
-  draw->AddText(font, size, at, IM_COL32(255, 255, 255, 255), text.c_str(), nullptr, display.x - 4.0f * margin);
-}
-
 Status SequenceRender::frame(int index) {
-  const render::UiCallback ui = [this] { draw_caption(caption); };
+  const render::UiCallback ui = [this] { render::draw_caption(caption); };
   if (Status s = renderer->draw(stage.scene, &ui); !s) return s;
   auto image = renderer->read_back();
   if (!image) return image.error();
@@ -276,6 +325,8 @@ Status SequenceRender::render_step(PlannedStep& p, int total_frames) {
   stage.scene.selected = pointing && job.overlay != "none" ? p.object : -1;
   for (int k = p.start_frame; k < p.end_frame; ++k) {
     stage.scene.debug.clear();
+    if (p.look.frame_count() > 0)  // gaze.look's motion starts with the step and ends with it
+      trainer().joint_model = model_matrices(*p.skeleton, sample(p.look, std::max(0.0, k / job.fps - p.start_s)));
     if (pointing) {
       // The frame nearest the stroke shows the stroke itself (at most half a frame early or late).
       const double local = k == p.stroke_frame ? p.stroke_s : std::max(0.0, k / job.fps - p.start_s);

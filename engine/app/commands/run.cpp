@@ -10,6 +10,7 @@
 #include "deixis/app/command.hpp"
 #include "deixis/app/demonstration_feature.hpp"
 #include "deixis/app/pointing_systems.hpp"
+#include "deixis/editor/editor_feature.hpp"
 #include "deixis/render/stage.hpp"
 #include "deixis/runtime/app.hpp"
 
@@ -48,6 +49,7 @@ struct RunJob {
   std::string cluster = "point";
   bool no_pointing = false;
   bool demonstrate = false;
+  bool edit = false;
   std::string auto_action = "none";
   bool hold_stroke = false;
   std::string report;
@@ -114,6 +116,12 @@ struct RunJob {
       if (!made) return fail(made.error().message);
       demonstration = std::move(*made);
     }
+    std::unique_ptr<editor::EditorFeature> editor;
+    if (edit) {
+      auto attached = attach_editor(runtime_app);
+      if (!attached) return fail(attached.error().message);
+      editor = std::move(*attached);
+    }
     std::unique_ptr<PointingFeature> pointing;
     if (!no_pointing) {
       PointingOptions options{resolve_content_path(db), cluster, hold_stroke};
@@ -142,6 +150,16 @@ struct RunJob {
       return fail(fmt::format("vulkan validation reported {} errors and {} warnings", result.validation.errors,
                               result.validation.warnings));
     return kExitOk;
+  }
+
+  // --edit: the scenario file opened for editing (the loader's errors name the JSON path); the
+  // stage already shows it. Editing needs the window's mouse.
+  Result<std::unique_ptr<editor::EditorFeature>> attach_editor(runtime::App& runtime_app) const {
+    if (app.stage.scenario_path.empty()) return make_error("--edit: give --scenario FILE (a scenario file to edit)");
+    if (!runtime_app.windowed()) return make_error("--edit needs a window (a display; not --offscreen)");
+    auto session = editor::EditSession::open(app.stage.scenario_path);
+    if (!session) return make_error("--edit: {}", session.error().message);
+    return editor::EditorFeature::attach(runtime_app, std::move(*session));
   }
 
   // The demonstration writes to --db; the shipped database is not written: a copy in out/ is.
@@ -281,6 +299,9 @@ void setup(CLI::App& root, AppContext& context) {
   command->add_flag("--demonstrate", job->demonstrate,
                     "Programming by demonstration: the Demonstration panel, keys and the remote's buttons change --db "
                     "(the default database is copied to out/demonstration.db first; docs/demonstration.md)");
+  command->add_flag("--edit", job->edit,
+                    "Edit the scenario in the window: handles, the Editor panel, undo/redo, Ctrl+S saves "
+                    "(docs/scenarios.md, \"The editor\")");
   command->add_option("--auto", job->auto_action, "With --demonstrate: every accepted segment does create, refine or none")
       ->capture_default_str();
   command->add_option("--report", job->report, "Write the pointing result, devices and systems as JSON at exit");

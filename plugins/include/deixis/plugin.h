@@ -552,6 +552,32 @@ typedef struct dx_blend_loo_results {
   uint32_t method_count;          /* written */
 } dx_blend_loo_results;
 
+/* "gaze.look" (plugins/inverse_blending, version 1): the head, neck and eyes of a standing
+ * character look at a point (a sequence's look_at_camera: the camera's position in the
+ * character's model space). The result has frame_count frames at frame_rate, each the pose in
+ * frame 0 of args.pose except the gaze joints: turned towards args.point over fade_s, held,
+ * and turned back over fade_s (smootherstep), so the first and last frames are the pose as
+ * given; the neck's limits and the eye angles are blend.inverse's gaze's
+ * (docs/inverse_blending.md, "Gaze"). A skeleton without a head is DX_INVALID_ARGUMENT. */
+typedef struct dx_gaze_look_args {
+  uint32_t struct_size;
+  dx_skeleton_view skeleton;
+  dx_motion_view pose;            /* its frame 0 is the standing pose */
+  dx_vec3 point;                  /* model space, skeleton units */
+  int32_t head;                   /* -1: the humanoid "head" found from the joint names */
+  uint32_t frame_count;           /* of the result, 1 or more */
+  float frame_rate;               /* of the result, > 0 */
+  float fade_s;                   /* each way; < 0: the default, 0.4 s */
+} dx_gaze_look_args;
+
+typedef struct dx_gaze_look_results {
+  uint32_t struct_size;
+  dx_motion_buffer motion;        /* caller-owned: frame_count frames of skeleton.joint_count joints */
+  float error_deg;                /* written: head forward to the point's direction while held */
+  uint32_t limited;               /* written: nonzero when the neck's limits stopped the head short */
+  float correction_deg;           /* written: how far the head turned */
+} dx_gaze_look_results;
+
 #ifdef __cplusplus
 } /* extern "C" */
 #endif

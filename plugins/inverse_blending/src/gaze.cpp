@@ -175,4 +175,25 @@ bool GazeJob::Run() const {
   return true;
 }
 
+// The hold covers the middle of the motion; both fades fit in what is left on either side.
+bool LookAtPointJob::Run() const {
+  if (!motion || motion->frame_count() == 0 || !(fade_s >= 0.0f)) return false;
+  const float fps = motion->frame_rate > 0.0f ? motion->frame_rate : 30.0f;
+  const size_t middle = motion->frame_count() / 2, last = motion->frame_count() - 1;
+  const float before_s = float(middle) / fps, after_s = float(last - middle) / fps;
+  GazeJob gaze;
+  gaze.skeleton = skeleton;
+  gaze.joints = joints;
+  gaze.target = point;
+  gaze.stroke_frame = middle;
+  gaze.options.limits = limits;
+  gaze.options.fade_in_s = std::min(fade_s, before_s);
+  gaze.options.fade_out_s = std::min(fade_s, after_s);
+  gaze.options.hold_before_s = before_s - gaze.options.fade_in_s;
+  gaze.options.hold_after_s = after_s - gaze.options.fade_out_s;
+  gaze.motion = motion;
+  gaze.out = out;
+  return gaze.Run();
+}
+
 }  // namespace dx::blend

@@ -1,10 +1,12 @@
 // The inverse_blending plugin module: registers "blend.inverse" (version 4), "blend.prepare",
-// "blend.release" and "blend.loo"
+// "blend.release", "blend.loo" and "gaze.look"
 // (plugins/include/deixis/plugin.h). The arm IK is the operation "ik.arm" (plugin ik, version
 // 2 or newer) of whichever plugin provides it, found with dx_find_operation at call time.
 #include <deixis/plugin.h>
 #include <deixis/plugin_helpers.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -454,6 +456,56 @@ struct BlendLoo {
   }
 };
 
+// Looking at a point while standing (dx_gaze_look_args in plugin.h): the pose copied into
+// every frame, then LookAtPointJob.
+struct GazeLook {
+  static constexpr const char* name = "gaze.look";
+  static constexpr uint32_t version = 1;
+  using Args = dx_gaze_look_args;
+  using Results = dx_gaze_look_results;
+
+  static dx_result run(void*, const Args& args, Results& results, std::string& error) {
+    Cluster c;
+    if (dx_result r = read_cluster(args.skeleton, 1, &args.pose, c, error); r != DX_OK) return r;
+    if (c.motions[0].frame_count() == 0) return error = "pose has no frame", DX_INVALID_ARGUMENT;
+    if (args.frame_count == 0 || !(args.frame_rate > 0.0f) || !std::isfinite(args.frame_rate))
+      return error = "frame_count must be 1 or more and frame_rate more than 0", DX_INVALID_ARGUMENT;
+    dx_motion_buffer& out = results.motion;
+    if (out.frame_capacity < args.frame_count || out.joint_count != args.skeleton.joint_count || !out.rotations ||
+        !out.root_translations)
+      return error = "motion buffer holds " + std::to_string(out.frame_capacity) + " frames, " +
+                     std::to_string(args.frame_count) + " needed",
+             DX_BUFFER_TOO_SMALL;
+    const dx::blend::ArmJoints no_arm{-1, -1, -1, -1, -1, -1, args.head};
+    dx::blend::LookAtPointJob job;
+    job.skeleton = &c.skeleton;
+    job.joints = dx::blend::find_gaze_joints(c.skeleton, no_arm);
+    if (!job.joints.has_head()) return error = "the skeleton has no head joint (no humanoid \"head\")", DX_INVALID_ARGUMENT;
+    job.point = to_glm(args.point);
+    if (args.fade_s >= 0.0f) job.fade_s = args.fade_s;
+    dx::Motion motion;
+    motion.frame_rate = args.frame_rate;
+    motion.resize(args.frame_count, c.skeleton.size());
+    const auto pose = c.motions[0].frame_rotations(0);
+    for (size_t f = 0; f < args.frame_count; ++f) {
+      motion.root_translations[f] = c.motions[0].root_translations[0];
+      std::copy(pose.begin(), pose.end(), motion.frame_rotations(f).begin());
+    }
+    dx::blend::GazeOutcome outcome;
+    job.motion = &motion;
+    job.out = &outcome;
+    if (!job.Run()) return error = "the point or the pose is not usable (not finite?)", DX_INVALID_ARGUMENT;
+    for (size_t f = 0; f < motion.frame_count(); ++f) out.root_translations[f] = to_dx(motion.root_translations[f]);
+    for (size_t k = 0; k < motion.rotations.size(); ++k) out.rotations[k] = to_dx(motion.rotations[k]);
+    out.frame_count = args.frame_count;
+    out.frame_rate = args.frame_rate;
+    results.error_deg = outcome.error_deg;
+    results.limited = outcome.limited ? 1u : 0u;
+    results.correction_deg = outcome.correction_deg;
+    return DX_OK;
+  }
+};
+
 dx_result plugin_init(const dx_host_info* info, void** out_state, char* error, size_t capacity) {
   auto state = std::unique_ptr<PluginState>(new (std::nothrow) PluginState{});
   if (!state || !out_state) {
@@ -465,6 +517,7 @@ dx_result plugin_init(const dx_host_info* info, void** out_state, char* error, s
   if (dx_result r = state->host.add<BlendPrepare>(state.get(), error, capacity); r != DX_OK) return r;
   if (dx_result r = state->host.add<BlendRelease>(state.get(), error, capacity); r != DX_OK) return r;
   if (dx_result r = state->host.add<BlendLoo>(state.get(), error, capacity); r != DX_OK) return r;
+  if (dx_result r = state->host.add<GazeLook>(state.get(), error, capacity); r != DX_OK) return r;
   *out_state = state.release();
   return DX_OK;
 }

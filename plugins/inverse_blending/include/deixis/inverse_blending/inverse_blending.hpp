@@ -312,6 +312,22 @@ struct GazeJob {
 // Head forward in model space for the model matrices `model`.
 glm::vec3 head_forward(const GazeJoints& joints, std::span<const glm::mat4> model);
 
+// Looking at a point while standing (the operation gaze.look, a sequence's look_at_camera):
+// `motion` holds the standing pose in every frame; the gaze turns to `point` (model space) over
+// fade_s, holds it, and turns back over fade_s to end where it started (GazeJob on the middle
+// frame, the same limits). Shorter motions fade faster. False when GazeJob refuses the input.
+struct LookAtPointJob {
+  const Skeleton* skeleton = nullptr;  // input
+  GazeJoints joints;                   // input
+  glm::vec3 point{0.0f};               // input, model space
+  float fade_s = 0.4f;                 // input
+  GazeLimits limits;                   // input
+  Motion* motion = nullptr;            // in/out, at least one frame
+  GazeOutcome* out = nullptr;          // output, may be null
+
+  bool Run() const;
+};
+
 // ---------------------------------------------------------------------------------------------
 // The cluster and the solver.
 
