@@ -7,7 +7,8 @@ add_executable(deixis main.cpp ${DEIXIS_COMMAND_SOURCES})
 if(TARGET deixis_runtime)
   # `deixis run`: the runtime, with pointing as its systems (blend.inverse via engine/ops).
   # Demonstration (`deixis demonstrate`, `deixis run --demonstrate`): engine/demo through its systems.
-  target_sources(deixis PRIVATE pointing_session.cpp pointing_systems.cpp demonstration_feature.cpp)
+  target_sources(deixis PRIVATE pointing_session.cpp pointing_systems.cpp demonstration_feature.cpp
+                                sequence_player.cpp)  # `run --sequence`, the Sequence panel
   target_link_libraries(deixis PRIVATE deixis_runtime deixis_demo deixis_editor_ui)  # deixis_editor_ui: `run --edit`
 endif()
 target_compile_definitions(deixis PRIVATE DEIXIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

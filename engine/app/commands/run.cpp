@@ -10,6 +10,7 @@
 #include "deixis/app/command.hpp"
 #include "deixis/app/demonstration_feature.hpp"
 #include "deixis/app/pointing_systems.hpp"
+#include "deixis/app/sequence_player.hpp"
 #include "deixis/editor/editor_feature.hpp"
 #include "deixis/render/stage.hpp"
 #include "deixis/runtime/app.hpp"
@@ -52,6 +53,7 @@ struct RunJob {
   bool edit = false;
   std::string auto_action = "none";
   bool hold_stroke = false;
+  std::string sequence;  // --sequence: played from the start
   std::string report;
   bool timings = false;
   std::string clock = "real";
@@ -131,6 +133,8 @@ struct RunJob {
         std::fprintf(stderr, "deixis: pointing unavailable: %s\n", pointing->load_error().c_str());
     }
     if (demonstration) connect_demonstration(runtime_app, *demonstration, pointing.get());
+    auto player = attach_sequences(runtime_app, pointing.get());
+    if (!player) return fail(player.error().message);
     const Status ran = runtime_app.run();
     if (runtime_app.devices_panel().recording()) {
       const Status stopped = runtime_app.devices_panel().stop_recording();
@@ -138,7 +142,7 @@ struct RunJob {
       if (!stopped) return kExitFailed;
     }
     if (!report.empty()) {
-      if (Status s = write_report(runtime_app, pointing.get(), demonstration.get()); !s) return fail(s.message());
+      if (Status s = write_report(runtime_app, pointing.get(), demonstration.get(), player->get()); !s) return fail(s.message());
     }
     if (!ran) return fail(ran.message());
     const runtime::AppResult& result = runtime_app.result();
@@ -160,6 +164,21 @@ struct RunJob {
     auto session = editor::EditSession::open(app.stage.scenario_path);
     if (!session) return make_error("--edit: {}", session.error().message);
     return editor::EditorFeature::attach(runtime_app, std::move(*session));
+  }
+
+  // The Sequence panel for the scenario's training sequences (none without a scenario file),
+  // and --sequence NAME started at the first step.
+  Result<std::unique_ptr<SequencePlayer>> attach_sequences(runtime::App& runtime_app, PointingFeature* pointing) const {
+    if (app.stage.scenario_path.empty()) {
+      if (!sequence.empty()) return make_error("--sequence {}: give --scenario FILE (sequences live in scenario files)", sequence);
+      return std::unique_ptr<SequencePlayer>();
+    }
+    auto scenario = load_scenario(app.stage.scenario_path);
+    if (!scenario) return scenario.error();  // the stage loaded it: only a file changed meanwhile fails here
+    auto player = std::make_unique<SequencePlayer>(runtime_app, pointing ? &pointing->session() : nullptr, std::move(*scenario));
+    if (!sequence.empty())
+      if (Status s = player->play(sequence); !s) return make_error("--sequence: {}", s.message());
+    return player;
   }
 
   // The demonstration writes to --db; the shipped database is not written: a copy in out/ is.
@@ -227,7 +246,7 @@ struct RunJob {
 
   // The pointing result (as before) plus the runtime's devices and systems.
   Status write_report(const runtime::App& runtime_app, const PointingFeature* pointing,
-                      const DemonstrationFeature* demonstration) const {
+                      const DemonstrationFeature* demonstration, const SequencePlayer* player) const {
     nlohmann::ordered_json json =
         pointing ? pointing->session().report_json() : nlohmann::ordered_json{{"status", "off"}};
     // Measured timings differ from run to run; virtual-time reports leave them out (null)
@@ -235,6 +254,7 @@ struct RunJob {
     const nlohmann::ordered_json runtime_json = runtime_app.report(timings || !app.virtual_time);
     for (auto it = runtime_json.begin(); it != runtime_json.end(); ++it) json[it.key()] = it.value();
     if (demonstration) json["demonstration"] = demonstration->report_json();
+    if (player) json["sequence"] = player->report_json();
     std::ofstream out(report);
     if (!(out << json.dump(2) << "\n")) return make_error("{}: cannot write the report", report);
     return {};
@@ -304,6 +324,9 @@ void setup(CLI::App& root, AppContext& context) {
                     "(docs/scenarios.md, \"The editor\")");
   command->add_option("--auto", job->auto_action, "With --demonstrate: every accepted segment does create, refine or none")
       ->capture_default_str();
+  command->add_option("--sequence", job->sequence,
+                      "Play this training sequence of the scenario from the start (the Sequence panel plays any; "
+                      "docs/scenarios.md)");
   command->add_option("--report", job->report, "Write the pointing result, devices and systems as JSON at exit");
   command->add_flag("--timings", job->timings, "Put measured timings in a virtual-time report too");
   command->callback([job, &context] { context.exit_code = job->Run(context); });
