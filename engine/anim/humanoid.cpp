@@ -516,6 +516,35 @@ std::string humanoid_mirror_role(std::string_view role) {
   return std::string(role);
 }
 
+std::vector<std::string> humanoid_bone_end_roles(std::string_view role) {
+  // The mid-line chain points up it; the limb and finger chains point down them.
+  static const std::map<std::string_view, std::vector<std::string_view>> kCentre = {
+      {"hips", {"spine", "chest", "upperChest", "neck", "head"}},
+      {"spine", {"chest", "upperChest", "neck", "head"}},
+      {"chest", {"upperChest", "neck", "head"}},
+      {"upperChest", {"neck", "head"}},
+      {"neck", {"head"}}};
+  static const std::map<std::string_view, std::vector<std::string_view>> kSided = {
+      {"UpperLeg", {"LowerLeg", "Foot"}}, {"LowerLeg", {"Foot"}}, {"Foot", {"Toes"}},
+      {"Shoulder", {"UpperArm"}}, {"UpperArm", {"LowerArm"}}, {"LowerArm", {"Hand"}},
+      {"Hand", {"MiddleProximal", "IndexProximal", "RingProximal", "LittleProximal"}},
+      {"ThumbMetacarpal", {"ThumbProximal", "ThumbDistal"}}, {"ThumbProximal", {"ThumbDistal"}},
+      {"IndexProximal", {"IndexIntermediate", "IndexDistal"}}, {"IndexIntermediate", {"IndexDistal"}},
+      {"MiddleProximal", {"MiddleIntermediate", "MiddleDistal"}}, {"MiddleIntermediate", {"MiddleDistal"}},
+      {"RingProximal", {"RingIntermediate", "RingDistal"}}, {"RingIntermediate", {"RingDistal"}},
+      {"LittleProximal", {"LittleIntermediate", "LittleDistal"}}, {"LittleIntermediate", {"LittleDistal"}}};
+  std::vector<std::string> out;
+  if (auto it = kCentre.find(role); it != kCentre.end()) {
+    for (std::string_view end : it->second) out.emplace_back(end);
+    return out;
+  }
+  const std::string_view side = role.starts_with("left") ? "left"sv : role.starts_with("right") ? "right"sv : ""sv;
+  if (side.empty()) return out;
+  if (auto it = kSided.find(role.substr(side.size())); it != kSided.end())
+    for (std::string_view end : it->second) out.push_back(std::string(side) + std::string(end));
+  return out;
+}
+
 Result<HumanoidMapping> map_humanoid(const Skeleton& skeleton, const HumanoidOptions& options) {
   if (Status s = skeleton.validate(); !s) return s.error();
   Matcher m(skeleton);

@@ -60,6 +60,11 @@ std::span<const std::string_view> humanoid_required_roles();
 bool is_humanoid_role(std::string_view role);
 // The opposite side's role ("leftHand" <-> "rightHand"); the role itself when it has no side.
 std::string humanoid_mirror_role(std::string_view role);
+// The roles a role's bone points at in the rest pose, nearest first (leftUpperArm ->
+// leftLowerArm; leftHand -> leftMiddleProximal, leftIndexProximal, ...; hips -> spine, chest,
+// upperChest, neck, head): the first one a skeleton maps gives the bone's direction, for
+// retargeting. Empty at the ends of the chains (head, eyes, jaw, toes, distal finger joints).
+std::vector<std::string> humanoid_bone_end_roles(std::string_view role);
 
 // A joint name taken apart the way the name matcher sees it (exposed for tests and tools).
 struct JointNameParts {

@@ -8,6 +8,7 @@
 
 #include "deixis/anim/fk.hpp"
 #include "deixis/core/math.hpp"
+#include "deixis/gesture/database.hpp"
 #include "deixis/ops/operation.hpp"
 
 namespace dx::app {
@@ -57,7 +58,8 @@ void PointingSession::load() {
   clients_.clear();
   sources_.clear();
   load_error_.clear();
-  auto source = ops::load_cluster_source(*host_, kCommand, options_.db_path, options_.cluster);
+  character_error_ = false;
+  auto source = load_source();
   if (source) {
     if (auto op = ops::require_operation(*host_, kCommand, "blend.inverse"); !op) source = op.error();
   }
@@ -69,6 +71,37 @@ void PointingSession::load() {
     return;
   }
   sources_.push_back(std::move(*source));
+}
+
+// The stored cluster, retargeted to the character when it has one of its own (once per
+// content: a reload of an unchanged cluster reuses it). A character that cannot be read or
+// lacks a role sets character_error_.
+Result<std::unique_ptr<ops::ClusterSource>> PointingSession::load_source() {
+  auto db = GestureDatabase::open(options_.db_path, DbOpenMode::kReadOnly);
+  if (!db) return db.error();
+  auto cluster = db->load_cluster(options_.cluster);
+  if (!cluster) return cluster.error();
+  if (options_.character_path.empty()) return ops::make_cluster_source(*host_, kCommand, std::move(*cluster));
+  if (!character_) {
+    auto loaded = ops::load_retarget_character(options_.character_path, options_.humanoid_mapping);
+    if (!loaded) {
+      character_error_ = true;
+      return loaded.error();
+    }
+    character_ = std::move(*loaded);
+  }
+  const size_t retargets = retargeted_.retarget_count();
+  auto retargeted = retargeted_.get(*host_, kCommand, *cluster, *character_);
+  if (!retargeted) {
+    character_error_ = true;
+    return retargeted.error();
+  }
+  if (retargeted_.retarget_count() > retargets) {
+    const ops::RetargetReport& r = retargeted_.last_report();
+    std::fprintf(stderr, "deixis: cluster '%s' retargeted to %s: %zu roles, legs x%.3f, %.1f ms\n",
+                 options_.cluster.c_str(), character_->file.c_str(), r.roles, r.translation_scale, r.ms);
+  }
+  return ops::make_cluster_source(*host_, kCommand, **retargeted);
 }
 
 void PointingSession::reload() {
@@ -114,27 +147,11 @@ void PointingSession::solve(const render::ObjectDraw& target, const PointingChar
     std::fprintf(stderr, "deixis: pointing at %s: %s\n", state_.object.c_str(), state_.reason.c_str());
   };
   if (!available()) return fail("unavailable", load_error_);
-  if (character.joint_count == 0) return fail("error", "the stage has no character");
-
-  // As `deixis point`: the target in the character's model space, the arm on its side (+X is
-  // the character's left), the cluster mirrored when that arm was not demonstrated.
-  const glm::vec3 model_target_m = glm::vec3(glm::inverse(character.transform) * glm::vec4(target.anchor, 1.0f));
-  const dx::Arm arm = model_target_m.x > 0.0f ? dx::Arm::kLeft : dx::Arm::kRight;
-  auto source = source_for(arm);
-  if (!source) return fail("error", source.error().message);
-  const ops::ClusterSource& src = **source;
-  const Skeleton& skeleton = src.cluster.skeleton;
-  if (character.joint_count != skeleton.size())
-    return fail("error", fmt::format("the character has {} joints, cluster '{}' {}: it cannot show this gesture",
-                                     character.joint_count, src.cluster.name, skeleton.size()));
-
-  ops::BlendRequest request;
-  request.target = model_target_m * src.units_per_metre;
-  request.frame_rays = true;
-  request.turn = options_.turn;
-  request.gaze = options_.gaze;
-  auto result = client_for(src).solve(request);
+  const ops::ClusterSource* source = nullptr;
+  auto result = blend_towards(target.anchor, character, source);
   if (!result) return fail("error", result.error().message);
+  const ops::ClusterSource& src = *source;
+  const Skeleton& skeleton = src.cluster.skeleton;
 
   state_.status = ops::blend_status_name(result->status);
   state_.reason = result->reason;
@@ -144,6 +161,36 @@ void PointingSession::solve(const render::ObjectDraw& target, const PointingChar
         to_world(character.transform, glm::vec3(model_matrices(skeleton, result->motion.frame(f))[size_t(src.joints.hand)][3])));
   state_.result = std::move(*result);
   if (!state_.reason.empty()) std::fprintf(stderr, "deixis: pointing at %s: %s\n", state_.object.c_str(), state_.reason.c_str());
+}
+
+Result<ops::BlendOutcome> PointingSession::blend_towards(const glm::vec3& target_world, const PointingCharacter& character,
+                                                         const ops::ClusterSource*& source_used) {
+  if (!available()) return make_error("{}", load_error_);
+  if (character.joint_count == 0) return make_error("the stage has no character");
+  // As `deixis point`: the target in the character's model space, the arm on its side (+X is
+  // the character's left), the cluster mirrored when that arm was not demonstrated.
+  const glm::vec3 model_target_m = glm::vec3(glm::inverse(character.transform) * glm::vec4(target_world, 1.0f));
+  const dx::Arm arm = model_target_m.x > 0.0f ? dx::Arm::kLeft : dx::Arm::kRight;
+  auto source = source_for(arm);
+  if (!source) return source.error();
+  const ops::ClusterSource& src = **source;
+  if (character.joint_count != src.cluster.skeleton.size())
+    return make_error("the character has {} joints, cluster '{}' {}: it cannot show this gesture", character.joint_count,
+                      src.cluster.name, src.cluster.skeleton.size());
+  ops::BlendRequest request;
+  request.target = model_target_m * src.units_per_metre;
+  request.frame_rays = true;
+  request.turn = options_.turn;
+  request.gaze = options_.gaze;
+  source_used = &src;
+  return client_for(src).solve(request);
+}
+
+SynthesisPreview PointingSession::synthesize(const glm::vec3& target_world, const PointingCharacter& character) {
+  const ops::ClusterSource* source = nullptr;
+  auto result = blend_towards(target_world, character, source);
+  if (!result) return {"error", result.error().message, {}};
+  return {ops::blend_status_name(result->status), result->reason, std::move(result->motion)};
 }
 
 std::optional<Pose> PointingSession::pose(double time_s) {
@@ -239,6 +286,11 @@ void PointingSession::draw_panel() {
 
 nlohmann::ordered_json PointingSession::report_json() const {
   nlohmann::ordered_json out = {{"status", state_.status}, {"reason", state_.reason}, {"cluster", options_.cluster}};
+  if (character_)  // no timing: virtual-time reports compare byte for byte
+    out["character"] = {{"file", character_->file},
+                        {"retargeted", retargeted_.last_report().retargeted},
+                        {"roles", retargeted_.last_report().roles},
+                        {"translation_scale", retargeted_.last_report().translation_scale}};
   if (state_.object.empty()) return out;
   out["target"] = state_.object;
   out["target_world"] = vec_json(state_.target_world);

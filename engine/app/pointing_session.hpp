@@ -20,6 +20,7 @@
 
 #include "deixis/ops/blend.hpp"
 #include "deixis/ops/cluster_source.hpp"
+#include "deixis/ops/retarget.hpp"
 #include "deixis/plugin/plugin_host.hpp"
 #include "deixis/anim/motion.hpp"
 #include "deixis/render/scene.hpp"
@@ -32,6 +33,18 @@ struct PointingOptions {
   bool hold_stroke = false;     // stay in the stroke posture instead of returning to rest
   bool turn = true;             // turn in place towards objects the examples do not cover
   bool gaze = true;             // the head looks at the object around the stroke
+  // The character that points (resolved path), "" for the cluster's own skeleton: the cluster is
+  // retargeted to it by humanoid roles (motion.retarget, docs/retargeting.md) when it differs.
+  std::string character_path;
+  std::string humanoid_mapping; // its humanoid mapping file, "" for none
+};
+
+// A synthesis that is not the session's own (the demonstration's comparison, B): the status as
+// PointingState has it, the reason, and the motion (empty unless the solve produced one).
+struct SynthesisPreview {
+  std::string status;
+  std::string reason;
+  Motion motion;
 };
 
 // The character the session points with.
@@ -63,6 +76,9 @@ class PointingSession {
   PointingSession(const PluginHost& host, PointingOptions options);
 
   const std::string& load_error() const { return load_error_; }
+  // The character (PointingOptions::character_path) could not be read or lacks a humanoid role
+  // the retargeting needs: load_error() names the file and the role.
+  bool character_error() const { return character_error_; }
   // Loads the cluster again (the demonstration changed it): the next selection uses it.
   void reload();
   bool available() const { return load_error_.empty(); }
@@ -76,19 +92,28 @@ class PointingSession {
               double time_s);
   // The gesture's pose at time_s (clamped to the motion), or nothing when no gesture plays.
   std::optional<Pose> pose(double time_s);
+  // A gesture towards target_world for `character`, leaving the selection and its gesture alone.
+  SynthesisPreview synthesize(const glm::vec3& target_world, const PointingCharacter& character);
   // Cone, finger ray, target and trajectory for the pose of the last pose() call.
   void draw_debug(render::DebugDraw& debug, const glm::mat4& character_transform);
   void draw_panel();
 
  private:
   void load();
+  Result<std::unique_ptr<ops::ClusterSource>> load_source();
   Result<const ops::ClusterSource*> source_for(dx::Arm arm);
   const ops::BlendClient& client_for(const ops::ClusterSource& source);
   void solve(const render::ObjectDraw& target, const PointingCharacter& character);
+  // blend.inverse towards a world point; `source_used` is the (maybe mirrored) cluster it used.
+  Result<ops::BlendOutcome> blend_towards(const glm::vec3& target_world, const PointingCharacter& character,
+                                          const ops::ClusterSource*& source_used);
 
   PointingOptions options_;
   std::string load_error_;
+  bool character_error_ = false;
   const PluginHost* host_;
+  std::optional<ops::RetargetCharacter> character_;  // options_.character_path, loaded once
+  ops::RetargetedClusters retargeted_;               // the cluster on character_, per content
   std::vector<std::unique_ptr<ops::ClusterSource>> sources_;  // one per arm, loaded on demand
   // One prepared cluster (blend.prepare) per source, so each selection solves without copying.
   std::vector<std::unique_ptr<ops::BlendClient>> clients_;

@@ -1,7 +1,9 @@
 // `deixis point`: synthesize a pointing gesture towards a target by inverse blending of a
 // demonstrated cluster, through the operation "blend.inverse" of the plugin host (and
-// "motion.mirror" for the other arm, "ik.arm" for --ik limits|nolimits); docs/inverse_blending.md.
+// "motion.mirror" for the other arm, "ik.arm" for --ik limits|nolimits, "motion.retarget" for a
+// character other than the cluster's skeleton); docs/inverse_blending.md, docs/retargeting.md.
 //   point (--scenario FILE --target OBJECT | --at X,Y,Z) [--db FILE] [--cluster NAME]
+//         [--character FILE [--mapping FILE]]
 //         [--arm auto|right|left] [--origin shoulder|eyes] [--cone DEG] [--ik SOLVER]
 //         [--no-turn] [--stay-turned] [--no-gaze] [--json] [--out FILE.glb] [--render FILE.png]
 // Exit codes: 0 status ok, 1 unreachable / insufficient_examples / failure, 2 bad usage.
@@ -20,6 +22,7 @@
 #include "deixis/ops/blend.hpp"
 #include "deixis/ops/cluster_source.hpp"
 #include "deixis/ops/operation.hpp"
+#include "deixis/ops/retarget.hpp"
 
 #include "deixis/asset/scenario.hpp"
 
@@ -42,6 +45,15 @@ struct TargetInfo {
   glm::vec3 world{0.0f};
   glm::mat4 placement{1.0f};
   std::string object;
+  std::string scenario_character;  // the scenario's character file, "" without a scenario
+  std::string scenario_mapping;    // its humanoid mapping file, "" for none
+};
+
+// The character that points: --character, else the scenario's, else the trainer.
+struct CharacterChoice {
+  std::string file;
+  std::string mapping;
+  ops::RetargetReport retarget;
 };
 
 struct PointJob {
@@ -54,7 +66,8 @@ struct PointJob {
   std::string origin = "shoulder";
   std::string ik = "builtin";
   float cone_deg = 45.0f;
-  std::string character = "content/characters/trainer.glb";
+  std::string character;                   // "": the scenario's character, else the trainer
+  std::string mapping;                     // humanoid mapping file for --character
   std::string out;
   std::string render;
   bool json = false;
@@ -65,8 +78,11 @@ struct PointJob {
   std::vector<std::string> plugin_paths;   // --plugin-path
 
   int Run() const;
-  void print_result(const BlendOutcome& result, const ClusterSource& source, const TargetInfo& target) const;
-  Status write_outputs(const ClusterSource& source, const BlendOutcome& result, const TargetInfo& target) const;
+  CharacterChoice choose_character(const TargetInfo& target) const;
+  void print_result(const BlendOutcome& result, const ClusterSource& source, const TargetInfo& target,
+                    const CharacterChoice& character) const;
+  Status write_outputs(const ClusterSource& source, const BlendOutcome& result, const TargetInfo& target,
+                       const CharacterChoice& character) const;
 };
 
 int fail(const std::string& message, int code = kExitFailed) {
@@ -101,6 +117,9 @@ Result<TargetInfo> resolve_target(const PointJob& job) {
   auto scenario = load_scenario(scenario_path);
   if (!scenario) return scenario.error();
   info.placement = scenario->character.transform.matrix();
+  if (!scenario->character.model.empty()) info.scenario_character = scenario->resolve(scenario->character.model);
+  if (!scenario->character.humanoid_mapping.empty())
+    info.scenario_mapping = scenario->resolve(scenario->character.humanoid_mapping);
   if (!job.target.empty()) {
     const ScenarioObject* object = scenario->object(job.target);
     if (!object) {
@@ -120,6 +139,15 @@ Result<TargetInfo> resolve_target(const PointJob& job) {
 nlohmann::ordered_json gaze_json(const BlendOutcome& r) {
   if (!r.gaze_applied) return nullptr;
   return {{"error_deg", r.gaze_error_deg}, {"limited", r.gaze_limited}};
+}
+
+// Which character pointed and whether the cluster was retargeted to it (docs/retargeting.md).
+nlohmann::ordered_json character_json(const CharacterChoice& c) {
+  return {{"file", c.file},
+          {"retargeted", c.retarget.retargeted},
+          {"roles", c.retarget.roles},
+          {"translation_scale", c.retarget.translation_scale},
+          {"retarget_ms", c.retarget.ms}};
 }
 
 nlohmann::ordered_json result_json(const BlendOutcome& r, const ClusterSource& source) {
@@ -145,13 +173,13 @@ nlohmann::ordered_json result_json(const BlendOutcome& r, const ClusterSource& s
           {"solve_ms", r.solve_ms}};
 }
 
-Status write_gesture(const std::string& path, const std::string& character, const ClusterSource& source,
+Status write_gesture(const std::string& path, const std::string& character_path, const ClusterSource& source,
                      const BlendOutcome& result) {
-  // The character's meshes come along when its skeleton is the cluster's (same joint count);
-  // else the file holds the skeleton and the animation only.
+  // The character's meshes (and its own joint names) come along when its skeleton is the
+  // cluster's (same joint count: retargeted to it); else the file holds the skeleton and the
+  // animation only.
   std::optional<Model> model;
-  const std::string character_path = resolve_content_path(character);
-  if (!character.empty() && std::filesystem::exists(character_path)) {
+  if (!character_path.empty() && std::filesystem::exists(character_path)) {
     GltfImportOptions options;
     options.load_animations = false;
     if (auto loaded = load_gltf(character_path, options); loaded && loaded->skeleton.size() == source.cluster.skeleton.size())
@@ -159,13 +187,14 @@ Status write_gesture(const std::string& path, const std::string& character, cons
   }
   Motion motion = result.motion;
   motion.name = "point";
-  return save_gltf_animation(path, source.cluster.skeleton, {motion}, model ? &*model : nullptr);
+  return save_gltf_animation(path, model ? model->skeleton : source.cluster.skeleton, {motion}, model ? &*model : nullptr);
 }
 
 #if DEIXIS_POINT_HAS_RENDER
 // Draws the stroke frame on the scenario's stage: the character in the IK-corrected stroke
 // posture, the cone (apex, axis, half-angle used), the finger ray and the target marker.
-Status render_stroke(const PointJob& job, const ClusterSource& source, const BlendOutcome& result, const TargetInfo& target) {
+Status render_stroke(const PointJob& job, const ClusterSource& source, const BlendOutcome& result, const TargetInfo& target,
+                     const std::string& character_path) {
   render::RendererOptions options;
   options.width = 960;
   options.height = 720;
@@ -175,7 +204,7 @@ Status render_stroke(const PointJob& job, const ClusterSource& source, const Ble
   render::StageOptions stage_options;
   const std::string scenario_path = resolve_content_path(job.scenario);
   if (std::filesystem::exists(scenario_path)) stage_options.scenario_path = scenario_path;
-  else stage_options.character_path = resolve_content_path(job.character);
+  stage_options.character_path = character_path;  // the character that points, retargeted to
   auto stage = render::load_stage(**renderer, stage_options);
   if (!stage) return stage.error();
   render::CharacterDraw& character = stage->scene.characters.at(0);
@@ -227,8 +256,14 @@ int PointJob::Run() const {
   if (!ik_choice) return fail(ik_choice.error().message, kExitUsage);
   const auto host = ops::open_plugins(executable_dir, plugin_paths);
   if (auto op = ops::require_operation(*host, "point", "blend.inverse"); !op) return fail(op.error().message);
-  auto source = ops::load_cluster_source(*host, "point", resolve_content_path(db), cluster, wanted);
+  CharacterChoice chosen = choose_character(*target_info);
+  auto character_file = ops::load_retarget_character(chosen.file, chosen.mapping);
+  if (!character_file) return fail(character_file.error().message);
+  ops::RetargetedClusters retargeted;
+  auto source = ops::load_cluster_source_for(*host, "point", resolve_content_path(db), cluster, &*character_file,
+                                             retargeted, wanted);
   if (!source) return fail(source.error().message);
+  chosen.retarget = retargeted.last_report();
 
   ops::BlendRequest request;
   request.target = model_target_m * (*source)->units_per_metre;
@@ -242,16 +277,37 @@ int PointJob::Run() const {
   if (!result) return fail(result.error().message);
 
   // The result first (the JSON is printed whatever the status), then the files it allows.
-  print_result(*result, **source, *target_info);
-  if (Status s = write_outputs(**source, *result, *target_info); !s) return fail(s.message());
+  print_result(*result, **source, *target_info, chosen);
+  if (Status s = write_outputs(**source, *result, *target_info, chosen); !s) return fail(s.message());
   return result->ok() ? kExitOk : kExitFailed;
 }
 
-void PointJob::print_result(const BlendOutcome& result, const ClusterSource& source, const TargetInfo& target) const {
+CharacterChoice PointJob::choose_character(const TargetInfo& target) const {
+  CharacterChoice choice;
+  if (!character.empty()) {
+    choice.file = resolve_content_path(character);
+    choice.mapping = mapping;
+  } else if (!target.scenario_character.empty()) {
+    choice.file = target.scenario_character;
+    choice.mapping = target.scenario_mapping;
+  } else {
+    choice.file = resolve_content_path("content/characters/trainer.glb");
+  }
+  return choice;
+}
+
+void PointJob::print_result(const BlendOutcome& result, const ClusterSource& source, const TargetInfo& target,
+                            const CharacterChoice& character) const {
   if (json) {
-    std::printf("%s\n", result_json(result, source).dump(2).c_str());
+    nlohmann::ordered_json out = result_json(result, source);
+    out["character"] = character_json(character);
+    std::printf("%s\n", out.dump(2).c_str());
     return;
   }
+  if (character.retarget.retargeted)
+    std::printf("retargeted cluster '%s' to %s: %zu roles, legs x%.3f, %.1f ms\n", source.cluster.name.c_str(),
+                character.file.c_str(), character.retarget.roles, character.retarget.translation_scale,
+                character.retarget.ms);
   std::printf("%s with the %s arm (%s%s): %s\n", target.object.empty() ? "point" : ("point at " + target.object).c_str(),
               arm_name(source.arm), source.cluster.name.c_str(), source.mirrored ? ", mirrored" : "",
               ops::blend_status_name(result.status));
@@ -272,7 +328,8 @@ void PointJob::print_result(const BlendOutcome& result, const ClusterSource& sou
                 result.gaze_limited ? " (at the neck's limit)" : "");
 }
 
-Status PointJob::write_outputs(const ClusterSource& source, const BlendOutcome& result, const TargetInfo& target) const {
+Status PointJob::write_outputs(const ClusterSource& source, const BlendOutcome& result, const TargetInfo& target,
+                               const CharacterChoice& character) const {
   if (out.empty() && render.empty()) return {};
   // No motion comes back when no example points near the target (and turning could not help).
   if (result.motion.frame_count() == 0)
@@ -280,11 +337,12 @@ Status PointJob::write_outputs(const ClusterSource& source, const BlendOutcome& 
                       !out.empty() ? "write" : "draw", ops::blend_status_name(result.status),
                       result.reason.empty() ? "" : ": ", result.reason);
   if (!out.empty()) {
-    if (Status s = write_gesture(out, character, source, result); !s) return s;
+    if (Status s = write_gesture(out, character.file, source, result); !s) return s;
   }
 #if DEIXIS_POINT_HAS_RENDER
   if (!render.empty()) {
-    if (Status s = render_stroke(*this, source, result, target); !s) return make_error("--render: {}", s.message());
+    if (Status s = render_stroke(*this, source, result, target, character.file); !s)
+      return make_error("--render: {}", s.message());
   }
 #else
   (void)target;
@@ -304,7 +362,10 @@ void setup_point(CLI::App& root, AppContext& context) {
   cmd->add_option("--origin", job->origin, "Cone apex: shoulder or eyes")->capture_default_str();
   cmd->add_option("--cone", job->cone_deg, "Cone half-angle, degrees")->capture_default_str();
   cmd->add_option("--ik", job->ik, "Arm IK: auto, builtin, limits (humanoid joint limits) or nolimits")->capture_default_str();
-  cmd->add_option("--character", job->character, "Character whose meshes --out includes")->capture_default_str();
+  cmd->add_option("--character", job->character,
+                  "Character that points (.glb/.gltf/.vrm; default: the scenario's, else the trainer): the cluster is "
+                  "retargeted to it by humanoid roles; --out and --render show it");
+  cmd->add_option("--mapping", job->mapping, "Humanoid mapping file for --character (JSON: role -> joint name)");
   cmd->add_option("--out", job->out, "Write the gesture as a glTF animation (.glb/.gltf)");
   cmd->add_option("--render", job->render, "Draw the stroke frame with cone and finger ray (PNG)");
   cmd->add_flag("--no-turn", job->no_turn, "Never turn towards targets the examples do not cover");

@@ -10,6 +10,7 @@
 #include "deixis/app/command.hpp"
 #include "deixis/app/demonstration_feature.hpp"
 #include "deixis/app/pointing_systems.hpp"
+#include "deixis/asset/scenario.hpp"
 #include "deixis/app/sequence_player.hpp"
 #include "deixis/editor/editor_feature.hpp"
 #include "deixis/render/stage.hpp"
@@ -128,7 +129,10 @@ struct RunJob {
     if (!no_pointing) {
       PointingOptions options{resolve_content_path(db), cluster, hold_stroke};
       options.turn = !demonstrate;  // demonstrating, a target out of coverage arms the recording instead
+      set_pointing_character(options);
       pointing = std::make_unique<PointingFeature>(runtime_app, options);
+      // A character that lacks a role cannot point at all: an error, not a degraded run.
+      if (pointing->session().character_error()) return fail(pointing->load_error());
       if (!pointing->available())
         std::fprintf(stderr, "deixis: pointing unavailable: %s\n", pointing->load_error().c_str());
     }
@@ -179,6 +183,18 @@ struct RunJob {
     if (!sequence.empty())
       if (Status s = player->play(sequence); !s) return make_error("--sequence: {}", s.message());
     return player;
+  }
+
+  // Pointing retargets the cluster to the character the stage shows (--character, else the
+  // scenario's, with its humanoid mapping); docs/retargeting.md.
+  void set_pointing_character(PointingOptions& options) const {
+    options.character_path = app.stage.character_path;
+    if (!options.character_path.empty() || app.stage.scenario_path.empty()) return;
+    auto scenario = load_scenario(app.stage.scenario_path);
+    if (!scenario || scenario->character.model.empty()) return;  // the stage has said why already
+    options.character_path = scenario->resolve(scenario->character.model);
+    if (!scenario->character.humanoid_mapping.empty())
+      options.humanoid_mapping = scenario->resolve(scenario->character.humanoid_mapping);
   }
 
   // The demonstration writes to --db; the shipped database is not written: a copy in out/ is.

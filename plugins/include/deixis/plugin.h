@@ -361,6 +361,36 @@ typedef struct dx_mirror_result {
   uint32_t pair_count;            /* left/right joint pairs found */
 } dx_mirror_result;
 
+/* "motion.retarget" (plugins/retarget, version 1): motions of one skeleton onto another by
+ * humanoid roles (docs/retargeting.md). Each role's model-space rotation relative to its rest
+ * pose is carried over in a common, world-aligned frame (rest poses aligned bone by bone, so a
+ * T-pose source drives an A-pose target); joints without a role keep their rest rotation; the
+ * root moves the target's hips by the source hips' offset from rest times the ratio of leg
+ * lengths. The roles must include hips, both upper arms and both upper and lower legs and
+ * feet; out[i] must hold motions[i].frame_count frames of target.joint_count joints. */
+typedef struct dx_retarget_role {
+  const char* role;               /* VRM 1.0 humanBone name: "hips", "rightUpperArm", ... */
+  int32_t source_joint;
+  int32_t target_joint;
+} dx_retarget_role;
+
+typedef struct dx_retarget_args {
+  uint32_t struct_size;
+  dx_skeleton_view source;
+  dx_skeleton_view target;
+  const dx_retarget_role* roles;  /* each role once, each joint once per side */
+  uint32_t role_count;
+  const dx_motion_view* motions;  /* on source */
+  uint32_t motion_count;
+} dx_retarget_args;
+
+typedef struct dx_retarget_result {
+  uint32_t struct_size;
+  dx_motion_buffer* out;          /* caller-owned, motion_count buffers */
+  float translation_scale;        /* written: target leg length / source leg length */
+  uint32_t roles_used;            /* written: roles that drive a target joint */
+} dx_retarget_result;
+
 /* "blend.inverse" (plugins/inverse_blending, version 4): inverse blending of a pointing
  * gesture cluster towards a target (docs/inverse_blending.md). The examples are time-aligned
  * (equal frame counts, one stroke frame); the result is the synthesized motion, corrected by
