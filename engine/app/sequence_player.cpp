@@ -245,7 +245,7 @@ void SequencePlayer::draw_panel() {
                                                  ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter), false));
     if (key || (ImGui::IsMouseClicked(0) && !io.WantCaptureMouse)) continue_requested_ = true;
   }
-  ImGui::SetNextWindowPos(ImVec2(8, 440), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(236, 8), ImGuiCond_FirstUseEver);  // right of the Scene panel
   ImGui::SetNextWindowSize(ImVec2(260, 0), ImGuiCond_FirstUseEver);
   ImGui::Begin("Sequence");
   if (scenario_.sequences.empty()) ImGui::TextDisabled("(the scenario has no sequences)");
