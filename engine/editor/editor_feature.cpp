@@ -309,10 +309,13 @@ void EditorFeature::Impl::prompt() {
     quit_confirmed = !message_is_error;
     prompt_open = false;
   }
+  ui_trace::item_rect("edit_save_quit_button");
   ImGui::SameLine();
   if (ImGui::Button("Quit without saving")) quit_confirmed = true, prompt_open = false;
+  ui_trace::item_rect("edit_quit_button");
   ImGui::SameLine();
   if (ImGui::Button("Cancel")) prompt_open = false;
+  ui_trace::item_rect("edit_cancel_button");
   if (!prompt_open) ImGui::CloseCurrentPopup();
   ImGui::EndPopup();
 }

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "deixis/asset/scenario.hpp"
@@ -65,27 +66,45 @@ class EditorWindow : public ::testing::Test {
     auto copy = load_scenario(file().string());
     ASSERT_TRUE(copy) << copy.error().message;
     original_ = *copy;
+    ASSERT_NO_FATAL_FAILURE(start_xvfb());
+    trace_ = std::make_unique<UiTrace>(dir_ / "ui_trace.txt");
+  }
+
+  void start_xvfb() {
     std::string error;
+    xvfb_.reset();
     xvfb_ = Xvfb::start("1600x1200x24", error);
     ASSERT_TRUE(xvfb_) << error;
     input_ = std::make_unique<XInput>(xvfb_->display());
-    trace_ = std::make_unique<UiTrace>(dir_ / "ui_trace.txt");
   }
 
   fs::path file() const { return dir_ / "room.json"; }
   fs::path screenshot() const { return dir_ / "last_frame.png"; }
   std::string context() const { return "trace:\n" + trace_->text() + "deixis:\n" + (deixis_ ? deixis_->log_text() : ""); }
 
+  // Starts the editor and waits for its window. When deixis finds no X server on the display
+  // Xvfb reported (seen once with other test runs starting servers at the same moment: the
+  // number was taken or dropped), a fresh server is started, up to three times.
   void start_editor() {
+    for (int attempt = 0; attempt < 3 && window_.empty(); ++attempt) {
+      if (attempt > 0) ASSERT_NO_FATAL_FAILURE(start_xvfb());
+      launch();
+      wait_until([&] { return !deixis_->running() || !(window_ = input_->find_window("Deixis", Seconds(0.2)).value_or("")).empty(); },
+                 kTimeout);
+      if (window_.empty()) std::fprintf(stderr, "attempt %d: no window on %s:\n%s", attempt + 1, xvfb_->display().c_str(),
+                                        deixis_->log_text().c_str());
+    }
+    ASSERT_FALSE(window_.empty()) << "no Deixis window on " << xvfb_->display() << "\n" << context();
+    ASSERT_TRUE(shows("edit_selection", "none")) << "the editor never drew\n" << context();
+  }
+
+  void launch() {
     const std::string command = "exec env -u DEIXIS_PLUGIN_PATH " + std::string(DEIXIS_BIN_DIR) + "/deixis run --edit --scenario " +
                                 file().string() + " --size " + std::to_string(kWidth) + "x" + std::to_string(kHeight) +
                                 " --no-vsync --no-msaa --screenshot " + screenshot().string();
     deixis_ = std::make_unique<ChildProcess>(
         command, dir_ / "deixis.log",
         std::vector<std::string>{"DISPLAY=" + xvfb_->display(), "DEIXIS_UI_TRACE=" + (dir_ / "ui_trace.txt").string()});
-    window_ = input_->find_window("Deixis", kTimeout).value_or("");
-    ASSERT_FALSE(window_.empty()) << "no Deixis window on " << xvfb_->display() << "\n" << context();
-    ASSERT_TRUE(shows("edit_selection", "none")) << "the editor never drew\n" << context();
   }
 
   bool shows(const std::string& state, const std::string& value) {
@@ -112,6 +131,22 @@ class EditorWindow : public ::testing::Test {
       released = wait_until([&] { return trace_->state(state) == "up"; }, kTimeout / 3);
     }
     return seen && released;
+  }
+
+  // Clicks the object's centre where the scenario's default camera shows it (the test's own
+  // projection) and waits until the editor selected it.
+  void select_by_click(const ScenarioObject& object) {
+    const ScenarioCamera* camera = original_.camera("default");
+    ASSERT_NE(camera, nullptr);
+    render::Camera view_camera;
+    view_camera.position = camera->position;
+    view_camera.target = camera->target;
+    view_camera.fov_y_deg = camera->fov_deg;
+    const auto view = editor::ViewProjection::of(view_camera, {float(kWidth), float(kHeight)});
+    const std::optional<glm::vec2> at = view.to_screen(object.transform.position);
+    ASSERT_TRUE(at);
+    ASSERT_TRUE(input_->click(window_, int(at->x), int(at->y))) << input_->output();
+    ASSERT_TRUE(shows("edit_selection", object.name)) << "clicked at " << at->x << "," << at->y << "\n" << context();
   }
 
   // Presses on the X arrow, moves right in steps (each seen by a frame), releases.
@@ -146,17 +181,7 @@ TEST_F(EditorWindow, ClickDragUndoRedoSaveMovesOnlyThatObject) {
   ASSERT_NO_FATAL_FAILURE(start_editor());
   const ScenarioObject* object = original_.object(kObject);
   ASSERT_NE(object, nullptr);
-  const ScenarioCamera* camera = original_.camera("default");
-  ASSERT_NE(camera, nullptr);
-  render::Camera view_camera;
-  view_camera.position = camera->position;
-  view_camera.target = camera->target;
-  view_camera.fov_y_deg = camera->fov_deg;
-  const auto view = editor::ViewProjection::of(view_camera, {float(kWidth), float(kHeight)});
-  const std::optional<glm::vec2> at = view.to_screen(object->transform.position);
-  ASSERT_TRUE(at);
-  ASSERT_TRUE(input_->click(window_, int(at->x), int(at->y))) << input_->output();
-  ASSERT_TRUE(shows("edit_selection", kObject)) << "clicked at " << at->x << "," << at->y << "\n" << context();
+  ASSERT_NO_FATAL_FAILURE(select_by_click(*object));
 
   const glm::vec3 start = parse_vec3(trace_->state("edit_position"));
   EXPECT_EQ(start, object->transform.position);
@@ -203,6 +228,30 @@ TEST_F(EditorWindow, ClickDragUndoRedoSaveMovesOnlyThatObject) {
     const glm::vec2 grab = parse_point(trace_->state(name[axis]));
     EXPECT_GE(dominated_pixels(*image, grab, 3, axis), 4) << name[axis] << " at " << grab.x << "," << grab.y;
   }
+}
+
+// Escape with an unsaved move opens the prompt instead of closing; Quit without saving leaves
+// the file's bytes as they were.
+TEST_F(EditorWindow, EscapeWithUnsavedChangesAsksFirst) {
+  ASSERT_NO_FATAL_FAILURE(start_editor());
+  const std::string bytes_before = run_command("cat " + file().string()).output;
+  const ScenarioObject* object = original_.object(kObject);
+  ASSERT_NE(object, nullptr);
+  ASSERT_NO_FATAL_FAILURE(select_by_click(*object));
+  ASSERT_NO_FATAL_FAILURE(drag_x_arrow(60.0f));
+  ASSERT_EQ(trace_->state("edit_dirty"), "yes");
+  ASSERT_TRUE(input_->key_down("Escape"));
+  const bool asked = shows("edit_prompt", "open");
+  input_->key_up("Escape");
+  ASSERT_TRUE(asked) << context();
+  ASSERT_TRUE(deixis_->running()) << "closed with unsaved changes\n" << context();
+  ASSERT_TRUE(wait_until([&] { return trace_->rect("edit_quit_button").has_value(); }, kTimeout)) << context();
+  const auto quit = *trace_->rect("edit_quit_button");
+  ASSERT_TRUE(input_->click(window_, quit.centre_x(), quit.centre_y())) << input_->output();
+  const std::optional<int> status = deixis_->wait_exit(kTimeout);
+  ASSERT_TRUE(status.has_value()) << "Quit without saving did not end the run\n" << context();
+  EXPECT_EQ(*status, 0) << context();
+  EXPECT_EQ(run_command("cat " + file().string()).output, bytes_before) << "the file was written";
 }
 
 }  // namespace
