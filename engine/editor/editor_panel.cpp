@@ -14,7 +14,7 @@ using detail::fill;
 void EditorFeature::Impl::panel() {
   const std::string file = std::filesystem::path(session.path()).filename().string();
   const std::string title = "Editor - " + file + (session.dirty() ? " *" : "") + "###Editor";
-  ImGui::SetNextWindowPos(ImVec2(236.0f, 8.0f), ImGuiCond_FirstUseEver);  // right of the Scene panel, over the sky
+  ImGui::SetNextWindowPos(ImVec2(504.0f, 8.0f), ImGuiCond_FirstUseEver);  // right of the Scene and Sequence panels, over the sky
   ImGui::SetNextWindowSize(ImVec2(320.0f, 0.0f), ImGuiCond_FirstUseEver);
   ImGui::Begin(title.c_str());
   file_section();
