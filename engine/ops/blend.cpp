@@ -174,7 +174,7 @@ Result<BlendOutcome> BlendClient::solve(const BlendRequest& request) const {
 }
 
 Result<std::vector<LooScores>> run_loo(const PluginHost& host, std::string_view command, const ClusterSource& source,
-                                       const LooRequest& request) {
+                                       const LooRequest& request, LooCoverage* coverage) {
   const SkeletonData skeleton(source.skeleton());
   const MotionSet motions(source.motions);
   const std::vector<int32_t> compare(source.compare_joints.begin(), source.compare_joints.end());
@@ -188,26 +188,42 @@ Result<std::vector<LooScores>> run_loo(const PluginHost& host, std::string_view 
   args.distance = request.distance;
 
   const size_t n = source.motions.size();
-  std::vector<std::vector<float>> arrays(DX_BLEND_LOO_METHOD_COUNT * 4, std::vector<float>(n));
+  constexpr size_t kArrays = 6;  // per method: the four scores, then the two of version 2
+  std::vector<std::vector<float>> arrays(DX_BLEND_LOO_METHOD_COUNT * kArrays, std::vector<float>(n));
   std::vector<dx_blend_loo_scores> methods(DX_BLEND_LOO_METHOD_COUNT);
+  std::vector<dx_blend_loo_more_scores> more(DX_BLEND_LOO_METHOD_COUNT);
   for (size_t m = 0; m < methods.size(); ++m) {
-    methods[m].rms_deg = arrays[4 * m].data();
-    methods[m].stroke_rms_deg = arrays[4 * m + 1].data();
-    methods[m].final_error_mm = arrays[4 * m + 2].data();
-    methods[m].solve_ms = arrays[4 * m + 3].data();
+    methods[m].rms_deg = arrays[kArrays * m].data();
+    methods[m].stroke_rms_deg = arrays[kArrays * m + 1].data();
+    methods[m].final_error_mm = arrays[kArrays * m + 2].data();
+    methods[m].solve_ms = arrays[kArrays * m + 3].data();
+    more[m].max_correction_deg = arrays[kArrays * m + 4].data();
+    more[m].jerk_ratio = arrays[kArrays * m + 5].data();
   }
   dx_blend_loo_results results{};
   results.struct_size = sizeof(results);
   results.method_capacity = uint32_t(methods.size());
   results.methods = methods.data();
+  results.more = more.data();
   if (Status s = invoke(host, command, "blend.loo", &args, &results); !s) return s.error();
 
+  const dx_operation_desc* op = host.find_operation("blend.loo");
+  const bool v2 = op && op->version >= 2;  // an older plugin leaves the version-2 fields alone
+  if (coverage && v2)
+    *coverage = {true, glm::vec3(results.coverage_axis.x, results.coverage_axis.y, results.coverage_axis.z),
+                 results.coverage_half_angle_deg, results.coverage_spread_deg};
   std::vector<LooScores> out;
   auto to_doubles = [n](const float* v) { return std::vector<double>(v, v + n); };
   for (uint32_t m = 0; m < results.method_count && m < methods.size(); ++m) {
     const dx_blend_loo_scores& s = methods[m];
-    out.push_back({std::string(s.method, strnlen(s.method, sizeof(s.method))), to_doubles(s.rms_deg),
-                   to_doubles(s.stroke_rms_deg), to_doubles(s.final_error_mm), to_doubles(s.solve_ms), int(s.not_ok)});
+    LooScores scores{std::string(s.method, strnlen(s.method, sizeof(s.method))), to_doubles(s.rms_deg),
+                     to_doubles(s.stroke_rms_deg), to_doubles(s.final_error_mm), to_doubles(s.solve_ms), int(s.not_ok)};
+    if (v2) {
+      scores.max_correction_deg = to_doubles(more[m].max_correction_deg);
+      scores.jerk_ratio = to_doubles(more[m].jerk_ratio);
+      scores.not_ok_in_coverage = int(more[m].not_ok_in_coverage);
+    }
+    out.push_back(std::move(scores));
   }
   return out;
 }

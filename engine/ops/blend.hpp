@@ -119,6 +119,18 @@ struct LooScores {
   std::string method;
   std::vector<double> rms_deg, stroke_rms_deg, final_error_mm, solve_ms;
   int not_ok = 0;
+  // blend.loo version 2 and later (empty / 0 from older plugins):
+  std::vector<double> max_correction_deg;  // largest angle the final IK turns an arm joint
+  std::vector<double> jerk_ratio;          // joint jerk of the result relative to the examples'
+  int not_ok_in_coverage = 0;              // not ok although the target lies in the coverage
+};
+
+// The cone of the examples' stroke directions from the shoulder (blend.loo version 2).
+struct LooCoverage {
+  bool known = false;  // false: an older blend.loo
+  glm::vec3 axis{0.0f, 0.0f, 1.0f};
+  float half_angle_deg = 0.0f;
+  float spread_deg = 0.0f;
 };
 
 struct LooRequest {
@@ -127,6 +139,6 @@ struct LooRequest {
 };
 // The methods in report order (inverse_blending, ik_only, nearest_ik, knn_ik, coordinate_search).
 Result<std::vector<LooScores>> run_loo(const PluginHost& host, std::string_view command, const ClusterSource& source,
-                                       const LooRequest& request);
+                                       const LooRequest& request, LooCoverage* coverage = nullptr);
 
 }  // namespace dx::ops

@@ -4,7 +4,7 @@
 # the library: it calls the operations through the plugin host (engine/ops). The arm IK is the
 # operation "ik.arm" of the ik plugin, found at call time: the library has no solver of its own.
 add_library(deixis_inverse_blending STATIC
-  src/blending.cpp src/pointing.cpp src/fade.cpp src/solver.cpp src/loo.cpp src/turn.cpp src/step.cpp src/gaze.cpp)
+  src/blending.cpp src/pointing.cpp src/fade.cpp src/solver.cpp src/weights.cpp src/loo.cpp src/turn.cpp src/step.cpp src/gaze.cpp)
 target_include_directories(deixis_inverse_blending PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(deixis_inverse_blending PUBLIC deixis_anim deixis_core)
 

@@ -1,10 +1,12 @@
 // Leave-one-out evaluation: on a synthetic cluster, and on the Bandai motion capture
-// (raise-up-right-hand, 5 examples, no fingers) imported through the gesture database, in
-// metres and in centimetres; and the operation blend.loo through the plugin host against the
-// library's own results.
+// (raise-up-right-hand, no fingers: takes 013-025, the report set, for the comparison of the
+// methods, 001-005 elsewhere) imported through the gesture database, in metres and in
+// centimetres; and the operation blend.loo through the plugin host against the library's own results.
 #include <gtest/gtest.h>
 
 #include <filesystem>
+
+#include <fmt/format.h>
 
 #include "deixis/asset/bvh_import.hpp"
 #include "deixis/gesture/database.hpp"
@@ -75,11 +77,31 @@ TEST(LeaveOneOut, RmsOfAMotionWithItselfIsZeroAndGrowsWithAnOffset) {
   EXPECT_NEAR(frame_rms_deg(data.motions[0], turned, joints, 30), std::sqrt(50.0), 1e-2);
 }
 
-std::vector<std::string> bandai_files() {
+TEST(LeaveOneOut, JerkOfASteadyTurnIsZeroAndGrowsWithAWobble) {
+  const auto data = test::make_cluster(1);
+  Motion steady = data.motions[0];
+  for (size_t f = 0; f < steady.frame_count(); ++f)  // constant angular velocity: no jerk
+    steady.frame_rotations(f)[test::kHand] = glm::angleAxis(radians(0.5f * float(f)), glm::vec3(0, 0, 1));
+  const int joints[] = {test::kHand};
+  const double wobble_jerk = radians(2.0) * 0.125 * std::pow(double(steady.frame_rate), 3.0) / std::sqrt(2.0);
+  EXPECT_LT(jerk_rms(steady, joints), 1e-4 * wobble_jerk);  // float rounding, amplified by fps^3
+  Motion wobble = steady;
+  for (size_t f = 0; f < wobble.frame_count(); ++f)
+    wobble.frame_rotations(f)[test::kHand] =
+        wobble.frame_rotations(f)[test::kHand] * glm::angleAxis(radians(2.0f * std::sin(0.5f * float(f))), glm::vec3(1, 0, 0));
+  // A 2-degree wobble at 0.5 rad/frame: jerk amplitude 2 deg x 0.5^3 x fps^3, RMS / sqrt(2).
+  const double fps = wobble.frame_rate;
+  EXPECT_NEAR(jerk_rms(wobble, joints), radians(2.0) * 0.125 * fps * fps * fps / std::sqrt(2.0),
+              0.1 * radians(2.0) * 0.125 * fps * fps * fps);
+}
+
+// Takes first..last of raise-up-right-hand (001-005 by default); 013-025 are the report set the
+// solver's defaults were not tuned on (docs/inverse_blending.md).
+std::vector<std::string> bandai_files(int first = 1, int last = 5) {
   const std::filesystem::path dir = std::filesystem::path(DEIXIS_SHARED_DATA_DIR) / "bvh" / "bandai";
   std::vector<std::string> files;
-  for (int i = 1; i <= 5; ++i) {
-    const auto p = dir / ("dataset-2_raise-up-right-hand_normal_00" + std::to_string(i) + ".bvh");
+  for (int i = first; i <= last; ++i) {
+    const auto p = dir / fmt::format("dataset-2_raise-up-right-hand_normal_{:03d}.bvh", i);
     if (std::filesystem::exists(p)) files.push_back(p.string());
   }
   return files;
@@ -87,13 +109,14 @@ std::vector<std::string> bandai_files() {
 
 // Imports the Bandai files into a fresh database with the BVH scale given (0.01: metres,
 // 1: centimetres) and returns the cluster ready for the solver.
-std::unique_ptr<ClusterSource> import_bandai(float scale, const std::string& db_name) {
+std::unique_ptr<ClusterSource> import_bandai(float scale, const std::string& db_name,
+                                            const std::vector<std::string>& files = bandai_files()) {
   const auto db_path = std::filesystem::path(DEIXIS_TEST_BINARY_DIR) / db_name;
   std::filesystem::remove(db_path);
   auto db = GestureDatabase::open(db_path.string(), DbOpenMode::kCreate);
   EXPECT_TRUE(db.ok()) << (db.ok() ? "" : db.error().message);
   if (!db) return nullptr;
-  for (const std::string& file : bandai_files()) {
+  for (const std::string& file : files) {
     BvhImportOptions options;
     options.scale = scale;
     auto bvh = load_bvh(file, options);
@@ -127,6 +150,7 @@ std::map<std::string, MethodScores> run_loo(const ClusterSource& s) {
   job.compare_joints = s.compare_joints;
   job.distance = 2.0f * s.units_per_metre;
   job.options = test::with_ik();
+  job.options.ik = test::arm_ik(/*limits=*/true);  // as blend.loo by default: ik.arm with the humanoid limits
   job.options.units_per_metre = s.units_per_metre;
   job.options.tip_offset = s.tip_offset;
   std::map<std::string, MethodScores> scores;
@@ -137,8 +161,10 @@ std::map<std::string, MethodScores> run_loo(const ClusterSource& s) {
 }
 
 TEST(LeaveOneOutBandai, InverseBlendingBeatsIkOnlyAndNearestIk) {
-  if (bandai_files().size() < 5) GTEST_SKIP() << "Bandai BVH files not found under " << DEIXIS_SHARED_DATA_DIR << "/bvh/bandai";
-  const auto source = import_bandai(0.01f, "blend_loo_m.db");
+  // The report set (takes 013-025): the solver's defaults were tuned on 001-012 only.
+  const std::vector<std::string> report = bandai_files(13, 25);
+  if (report.size() < 13) GTEST_SKIP() << "Bandai takes 013-025 not found under " << DEIXIS_SHARED_DATA_DIR << "/bvh/bandai";
+  const auto source = import_bandai(0.01f, "blend_loo_m.db", report);
   ASSERT_TRUE(source);
   EXPECT_LT(source->joints.pointer_base, 0) << "no fingers";
   EXPECT_EQ(source->units_per_metre, 1.0f);
@@ -153,6 +179,12 @@ TEST(LeaveOneOutBandai, InverseBlendingBeatsIkOnlyAndNearestIk) {
   EXPECT_LT(ib, ik_only);
   EXPECT_LT(ib, nearest);
   EXPECT_LT(summarize(scores["inverse_blending"].final_error_mm).max, 0.5);
+  // The blend itself points, so the final IK turns the arm less than for the mean or the nearest.
+  const double correction = summarize(scores["inverse_blending"].max_correction_deg).median;
+  EXPECT_LT(correction, summarize(scores["ik_only"].max_correction_deg).median);
+  EXPECT_LT(correction, summarize(scores["nearest_ik"].max_correction_deg).median);
+  EXPECT_EQ(scores["inverse_blending"].failed_in_coverage, 0);
+  for (double j : scores["inverse_blending"].jerk_ratio) EXPECT_TRUE(j > 0.0 && j < 3.0) << j;
 }
 
 TEST(LeaveOneOutBandai, CentimetresGiveTheSameAnglesAndMillimetres) {
@@ -199,6 +231,12 @@ void expect_same_scores(const std::vector<ops::LooScores>& abi, std::map<std::st
       EXPECT_NEAR(a.final_error_mm[k], d.final_error_mm[k], 2e-3 + 1e-5 * d.final_error_mm[k]) << a.method;
     }
     EXPECT_EQ(a.not_ok, d.failed) << a.method;
+    ASSERT_EQ(a.max_correction_deg.size(), d.max_correction_deg.size()) << a.method;
+    for (size_t k = 0; k < a.max_correction_deg.size(); ++k) {
+      EXPECT_NEAR(a.max_correction_deg[k], d.max_correction_deg[k], 1e-3 + 1e-4 * d.max_correction_deg[k]) << a.method;
+      EXPECT_NEAR(a.jerk_ratio[k], d.jerk_ratio[k], 1e-4 + 1e-4 * d.jerk_ratio[k]) << a.method;
+    }
+    EXPECT_EQ(a.not_ok_in_coverage, d.failed_in_coverage) << a.method;
   }
 }
 

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "deixis/core/quat.hpp"
@@ -61,7 +62,9 @@ TEST(InverseBlending, IterationBringsTheBlendCloserToTheIkPosture) {
   float first = 0.0f, last = 0.0f;
   for (int i = 0; i < 30; ++i) {
     const glm::vec3 target = f.cluster.shoulder_at_stroke + 2.0f * test::direction(az(rng), el(rng));
-    auto result = solve(f.cluster, target, test::with_ik());
+    SolveOptions options = test::with_ik();
+    options.weight_method = WeightMethod::Posture;  // the paper's iteration, still selectable
+    auto result = solve(f.cluster, target, options);
     ASSERT_TRUE(result.ok());
     ASSERT_FALSE(result->history.empty());
     first += result->history.front().posture_error_deg;
@@ -155,6 +158,7 @@ TEST(InverseBlendingFailures, NoExampleTowardsTheTargetNamesTheDirection) {
 TEST(InverseBlendingFailures, WidenedConeIsReported) {
   const Fixture f = make();
   SolveOptions options = test::with_ik();
+  options.weight_method = WeightMethod::Posture;  // the fixed cone (Directions adapts its own)
   options.cone_half_angle_deg = 2.0f;  // narrower than the gaps between examples
   options.cone_widen_step_deg = 2.0f;
   const glm::vec3 target = f.cluster.shoulder_at_stroke + 2.0f * test::direction(-25, 20);
@@ -171,6 +175,7 @@ TEST(InverseBlendingFailures, TranslatingTheWristOutOfReachIsUnreachable) {
   SolveOptions options = test::with_ik();
   options.aim = AimMode::Translate;  // keeps q_b: a far target off the blend's ray needs a long shift
   options.iterate = false;
+  options.weight_method = WeightMethod::Posture;  // the cone's weights, not aimed at the target
   options.cone_half_angle_deg = 5.0f;
   const glm::vec3 target = f.cluster.shoulder_at_stroke + 4.0f * test::direction(-45, 28);
   auto result = solve(f.cluster, target, options);
@@ -215,7 +220,13 @@ TEST(InverseBlending, CustomIkSolverIsUsed) {
     ++calls;
     return ik(request);
   };
-  auto result = solve(f.cluster, f.cluster.shoulder_at_stroke + 2.0f * test::direction(-30, 5), options);
+  const glm::vec3 target = f.cluster.shoulder_at_stroke + 2.0f * test::direction(-30, 5);
+  auto result = solve(f.cluster, target, options);
+  ASSERT_TRUE(result.ok());
+  EXPECT_EQ(calls, 1);  // Directions: the weights come from the blend's own ray, the IK corrects once
+  calls = 0;
+  options.weight_method = WeightMethod::Posture;
+  result = solve(f.cluster, target, options);
   ASSERT_TRUE(result.ok());
   EXPECT_EQ(calls, result->iterations + 1);  // each iteration plus the final correction
 }
@@ -236,6 +247,111 @@ TEST(InverseBlending, WithoutAnIkSolverSaysSo) {
   SolveOptions plain;
   plain.apply_ik = false;
   EXPECT_TRUE(solve(f.cluster, target, plain).ok());
+}
+
+// ---- WeightMethod::Directions: the plane of stroke directions, kernel weights, pointing -------
+
+TEST(DirectionWeights, ThePlaneKeepsAnglesFromTheTargetDirection) {
+  const glm::vec3 apex(0.1f, 1.4f, 0.0f);
+  for (const glm::vec3 towards : {glm::vec3(0, 0, 1), glm::vec3(0, 1, 0.01f), glm::vec3(-1, 0.3f, 0.2f)}) {
+    const DirectionPlane plane(apex, apex + 2.0f * towards);
+    for (float az = -170.0f; az <= 170.0f; az += 40.0f)
+      for (float el = -80.0f; el <= 80.0f; el += 40.0f) {
+        const glm::vec3 d = test::direction(az, el);
+        const float angle = std::acos(std::clamp(glm::dot(d, glm::normalize(towards)), -1.0f, 1.0f));
+        EXPECT_NEAR(glm::length(plane.point(3.0f * d)), angle, 1e-4f) << az << " " << el;
+      }
+  }
+}
+
+TEST(DirectionWeights, KernelFavoursNearDirectionsAndSumsToOne) {
+  const std::vector<glm::vec2> points{{0.01f, 0.0f}, {0.0f, 0.05f}, {-0.1f, 0.0f}, {0.2f, 0.2f}, {1.0f, 0.0f}};
+  DirectionKernel kernel;
+  kernel.neighbours = 3;
+  kernel.scale = 1.0f;
+  float bandwidth = 0.0f;
+  const std::vector<float> w = kernel_weights(points, kernel, &bandwidth);
+  EXPECT_NEAR(bandwidth, 0.1f, 1e-6f);  // the third nearest
+  float sum = 0.0f;
+  for (float x : w) sum += x;
+  EXPECT_NEAR(sum, 1.0f, 1e-5f);
+  for (size_t i = 1; i < w.size(); ++i) EXPECT_GE(w[i - 1], w[i]) << i;
+  EXPECT_EQ(w[4], 0.0f);  // beyond support x bandwidth
+}
+
+TEST(DirectionWeights, PointingWeightsPointAndStayNearTheInitialWeights) {
+  const std::vector<glm::vec2> points{{0.1f, 0.0f}, {-0.1f, 0.0f}, {0.0f, 0.1f}, {0.0f, -0.1f}};
+  const std::vector<float> w0{0.7f, 0.1f, 0.1f, 0.1f};  // its blend points 0.06 rad off
+  const std::vector<char> support(4, 1);
+  auto miss = [&](const std::vector<float>& w) {
+    glm::vec2 m(0.0f);
+    for (size_t i = 0; i < w.size(); ++i) m += w[i] * points[i];
+    return glm::length(m);
+  };
+  std::vector<float> loose = w0, tight = w0;
+  pointing_weights(points, glm::vec2(0.0f), w0, support, 1e-4f, tight);
+  pointing_weights(points, glm::vec2(0.0f), w0, support, 1e-2f, loose);
+  EXPECT_LT(miss(tight), 1e-3f);
+  EXPECT_LT(miss(tight), miss(loose));
+  EXPECT_LT(miss(loose), miss(w0));
+  // The smallest change that points: the weight moves from example 0 to example 1 only.
+  EXPECT_NEAR(tight[2], 0.1f, 0.01f);
+  EXPECT_NEAR(tight[3], 0.1f, 0.01f);
+  EXPECT_NEAR(tight[0], tight[1], 0.01f);
+}
+
+TEST(DirectionWeights, TheBlendItselfPointsSoTheCorrectionIsSmall) {
+  const Fixture f = make();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> az(-50.0f, 0.0f), el(-10.0f, 25.0f);
+  std::vector<float> directions, posture, uniform;
+  const std::vector<float> equal(f.cluster.motions.size(), 1.0f / float(f.cluster.motions.size()));
+  for (int i = 0; i < 20; ++i) {
+    const glm::vec3 target = f.cluster.shoulder_at_stroke + 2.0f * test::direction(az(rng), el(rng));
+    SolveOptions options = test::with_ik();
+    auto d = solve(f.cluster, target, options);
+    options.weight_method = WeightMethod::Posture;
+    auto p = solve(f.cluster, target, options);
+    ASSERT_TRUE(d.ok() && p.ok());
+    ASSERT_EQ(d->status, SolveStatus::Ok) << d->reason;
+    EXPECT_LT(d->final_error_mm, 0.1f);
+    directions.push_back(d->max_correction_deg);
+    posture.push_back(p->max_correction_deg);
+    uniform.push_back(synthesize_with_weights(f.cluster, target, equal, options).max_correction_deg);
+  }
+  auto median = [](std::vector<float> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  EXPECT_LT(median(directions), median(uniform));
+  // (The posture iteration, which chases the IK posture itself, needs even less on this
+  // synthetic cluster, whose examples are exactly consistent: 0.04 against 0.5 degrees.)
+  EXPECT_LT(median(directions), 2.0f);
+}
+
+TEST(DirectionWeights, NeverRefusesATargetInsideTheCoverage) {
+  const Fixture f = make(12);
+  SolveOptions options = test::with_ik();
+  options.turn.enabled = false;
+  options.max_direction_gap_deg = 1.0f;  // a gap test alone would refuse almost every target
+  const Coverage c = coverage_of(f.cluster, f.cluster.shoulder_at_stroke, 2.0f);
+  ASSERT_GT(c.half_angle_deg, 5.0f);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int inside = 0;
+  for (int i = 0; i < 40; ++i) {
+    const glm::vec3 d = glm::normalize(c.axis + 0.8f * std::tan(radians(c.half_angle_deg)) * glm::vec3(u(rng), u(rng), u(rng)));
+    if (std::acos(std::clamp(glm::dot(d, c.axis), -1.0f, 1.0f)) > radians(c.half_angle_deg)) continue;
+    ++inside;
+    auto r = solve(f.cluster, f.cluster.shoulder_at_stroke + 2.0f * d, options);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->status, SolveStatus::Ok) << r->reason;
+  }
+  EXPECT_GT(inside, 10);
+  // Outside the coverage and far from every example: refused, the reason says where.
+  auto behind = solve(f.cluster, f.cluster.shoulder_at_stroke - 2.0f * c.axis, options);
+  ASSERT_TRUE(behind.ok());
+  EXPECT_EQ(behind->status, SolveStatus::InsufficientExamples);
 }
 
 }  // namespace

@@ -2,8 +2,9 @@
 // `deixis eval vest` (eval_vest.cpp): the vest pipeline against ground truth (docs/vest.md).
 //   eval point [--db FILE] [--cluster NAME] [--targets N] [--seed S] [--ik SOLVER] [--around] [--json]
 //       random targets in the arm's frontal workspace; errors, reachability, solve time.
-//   eval loo --db FILE --cluster NAME [--distance M] [--ik SOLVER] [--json]
-//       leave-one-out on the cluster's examples against four baselines.
+//   eval loo --db FILE --cluster NAME [--distance M] [--ik SOLVER] [--arm cluster|right|left] [--json]
+//       leave-one-out on the cluster's examples against four baselines; --arm the other arm
+//       evaluates the mirrored cluster.
 // Both go through the plugin host: eval point loops over "blend.inverse", eval loo calls
 // "blend.loo"; summaries are computed here.
 #include <cmath>
@@ -46,16 +47,23 @@ struct EvalSetup {
 
 // An error (exit code in `code`) or the set-up; `command` names the caller, `op` the operation it needs.
 Result<EvalSetup> set_up(const std::string& command, const char* op, const std::string& ik, const std::string& db,
-                         const std::string& cluster, const AppContext& context, int* code) {
+                         const std::string& cluster, const AppContext& context, int* code,
+                         const std::string& arm = "cluster") {
   EvalSetup setup;
   *code = kExitUsage;
   auto choice = ops::parse_ik(ik);
   if (!choice) return choice.error();
   setup.ik = *choice;
+  std::optional<Arm> wanted;  // "cluster": the arm it was demonstrated with; the other is mirrored
+  if (arm != "cluster") {
+    auto parsed = parse_arm(arm);
+    if (!parsed) return make_error("--arm '{}': expected cluster, right or left", arm);
+    wanted = *parsed;
+  }
   *code = kExitFailed;
   setup.host = ops::open_plugins(context.executable_dir, context.options.plugin_paths);
   if (auto found = ops::require_operation(*setup.host, command, op); !found) return found.error();
-  auto source = ops::load_cluster_source(*setup.host, command, resolve_content_path(db), cluster);
+  auto source = ops::load_cluster_source(*setup.host, command, resolve_content_path(db), cluster, wanted);
   if (!source) return source.error();
   setup.source = std::move(*source);
   return setup;
@@ -150,46 +158,71 @@ struct EvalPointJob {
   }
 };
 
+// The cone of the examples' stroke directions (null when the plugin does not report it).
+nlohmann::ordered_json coverage_json(const ops::LooCoverage& c) {
+  if (!c.known) return nullptr;
+  return {{"axis", {c.axis.x, c.axis.y, c.axis.z}}, {"half_angle_deg", c.half_angle_deg}, {"spread_deg", c.spread_deg}};
+}
+
+void print_loo_table(const ClusterSource& s, float distance_m, const std::vector<ops::LooScores>& scores,
+                     const ops::LooCoverage& c) {
+  std::printf("leave-one-out on %zu examples of %s (%s arm%s), targets %.2f m along each finger ray\n",
+              s.motions.size(), s.cluster.name.c_str(), arm_name(s.arm), s.mirrored ? ", mirrored" : "", distance_m);
+  if (c.known)
+    std::printf("  coverage: stroke directions within %.1f deg of their mean (RMS spread %.1f deg)\n", c.half_angle_deg,
+                c.spread_deg);
+  std::printf("  %-18s %9s %11s %13s %9s %9s %7s %7s\n", "method", "rms_deg", "stroke_rms", "final_err_mm", "max_corr",
+              "jerk", "not_ok", "solve_ms");
+  for (const ops::LooScores& m : scores) {
+    std::printf("  %-18s %9.3f %11.3f %13.4f %9.2f %9.3f %7d %7.3f\n", m.method.c_str(), summarize(m.rms_deg).median,
+                summarize(m.stroke_rms_deg).median, summarize(m.final_error_mm).median,
+                summarize(m.max_correction_deg).median, summarize(m.jerk_ratio).median, m.not_ok,
+                summarize(m.solve_ms).median);
+  }
+  std::printf("  (medians over the left-out examples; max_corr: degrees the final IK turns an arm joint;\n"
+              "   jerk: joint jerk relative to the examples' own; not_ok: count)\n");
+}
+
 struct EvalLooJob {
   std::string db = "content/gestures/default.db";
   std::string cluster = "point";
   std::string ik = "builtin";
+  std::string arm = "cluster";
   float distance_m = 2.0f;
   bool json = false;
 
   int Run(const AppContext& context) const {
     if (!(distance_m > 0.0f)) return fail("--distance must be positive (metres)", kExitUsage);
     int code = kExitFailed;
-    auto setup = set_up("eval loo", "blend.loo", ik, db, cluster, context, &code);
+    auto setup = set_up("eval loo", "blend.loo", ik, db, cluster, context, &code, arm);
     if (!setup) return fail(setup.error().message, code);
     const ClusterSource& s = *setup->source;
-    auto scores = ops::run_loo(*setup->host, "eval loo", s, {distance_m * s.units_per_metre, setup->ik});
+    ops::LooCoverage coverage;
+    auto scores = ops::run_loo(*setup->host, "eval loo", s, {distance_m * s.units_per_metre, setup->ik}, &coverage);
     if (!scores) return fail("cluster '" + cluster + "': " + scores.error().message);
 
     nlohmann::ordered_json methods;
     for (const ops::LooScores& m : *scores) {
       methods[m.method] = {{"rms_deg", summary_json(summarize(m.rms_deg), true)},
-                       {"stroke_rms_deg", summary_json(summarize(m.stroke_rms_deg), true)},
-                       {"final_error_mm", summary_json(summarize(m.final_error_mm), true)},
-                       {"solve_ms", summary_json(summarize(m.solve_ms), true)},
-                       {"not_ok", m.not_ok}};
+                           {"stroke_rms_deg", summary_json(summarize(m.stroke_rms_deg), true)},
+                           {"final_error_mm", summary_json(summarize(m.final_error_mm), true)},
+                           {"solve_ms", summary_json(summarize(m.solve_ms), true)},
+                           {"not_ok", m.not_ok},
+                           {"max_correction_deg", summary_json(summarize(m.max_correction_deg), true)},
+                           {"jerk_ratio", summary_json(summarize(m.jerk_ratio), true)},
+                           {"not_ok_in_coverage", m.not_ok_in_coverage}};
     }
     nlohmann::ordered_json out{{"examples", s.motions.size()},
                                {"distance_m", distance_m},
                                {"units_per_metre", s.units_per_metre},
-                               {"methods", methods}};
+                               {"methods", methods},
+                               {"arm", arm_name(s.arm)},
+                               {"mirrored", s.mirrored},
+                               {"coverage", coverage_json(coverage)}};
     if (json) {
       std::printf("%s\n", out.dump(2).c_str());
     } else {
-      std::printf("leave-one-out on %zu examples of %s, targets %.2f m along each finger ray\n", s.motions.size(),
-                  s.cluster.name.c_str(), distance_m);
-      std::printf("  %-18s %10s %12s %14s %10s\n", "method", "rms_deg", "stroke_rms", "final_err_mm", "solve_ms");
-      for (const ops::LooScores& m : *scores) {
-        std::printf("  %-18s %10.3f %12.3f %14.4f %10.3f\n", m.method.c_str(), summarize(m.rms_deg).median,
-                    summarize(m.stroke_rms_deg).median, summarize(m.final_error_mm).median,
-                    summarize(m.solve_ms).median);
-      }
-      std::printf("  (medians over the left-out examples)\n");
+      print_loo_table(s, distance_m, *scores, coverage);
     }
     return kExitOk;
   }
@@ -217,6 +250,8 @@ void setup_eval(CLI::App& root, AppContext& context) {
   l->add_option("--distance", loo->distance_m, "Target distance along each example's finger ray, metres")
       ->capture_default_str();
   l->add_option("--ik", loo->ik, "Arm IK: auto, builtin, limits or nolimits")->capture_default_str();
+  l->add_option("--arm", loo->arm, "cluster (the demonstrated arm), right or left (the other arm: mirrored)")
+      ->capture_default_str();
   l->add_flag("--json", loo->json, "Print JSON");
   l->callback([loo, &context] { context.exit_code = loo->Run(context); });
 

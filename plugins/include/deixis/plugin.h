@@ -542,7 +542,7 @@ typedef struct dx_blend_release_results {
   uint32_t struct_size;
 } dx_blend_release_results;
 
-/* "blend.loo" (plugins/inverse_blending, version 1): leave-one-out evaluation of inverse
+/* "blend.loo" (plugins/inverse_blending, version 2): leave-one-out evaluation of inverse
  * blending against four baselines (docs/inverse_blending.md, `deixis eval loo`). For each
  * example k, every method synthesizes from the other examples towards the point `distance`
  * along k's finger ray at the stroke, and is scored against k. The caller owns the score
@@ -575,12 +575,26 @@ typedef struct dx_blend_loo_scores {
   uint32_t not_ok;                /* written: results whose status was not DX_BLEND_OK */
 } dx_blend_loo_scores;
 
+/* Since blend.loo version 2: more scores per method, in a parallel array (results.more). */
+typedef struct dx_blend_loo_more_scores {
+  float* max_correction_deg;      /* caller-owned, example_count entries: largest angle the final
+                                     IK turns an arm joint at the stroke (0 without IK) */
+  float* jerk_ratio;              /*   joint jerk RMS of the result / mean of the examples blended */
+  uint32_t not_ok_in_coverage;    /* written: not ok although the target lies in the coverage */
+} dx_blend_loo_more_scores;
+
 typedef struct dx_blend_loo_results {
   uint32_t struct_size;
   uint32_t method_capacity;       /* entries in methods; at least DX_BLEND_LOO_METHOD_COUNT */
   dx_blend_loo_scores* methods;   /* caller-owned */
   uint32_t method_count;          /* written */
+  /* since version 2 (a caller passing DX_BLEND_LOO_RESULTS_V1_SIZE gets none of these): */
+  dx_blend_loo_more_scores* more; /* caller-owned, method_capacity entries, or NULL */
+  dx_vec3 coverage_axis;          /* written: mean stroke direction from the shoulder */
+  float coverage_half_angle_deg;  /* written: largest angle of an example's direction from it */
+  float coverage_spread_deg;      /* written: RMS angle of the examples' directions from it */
 } dx_blend_loo_results;
+#define DX_BLEND_LOO_RESULTS_V1_SIZE offsetof(dx_blend_loo_results, more)
 
 /* "gaze.look" (plugins/inverse_blending, version 1): the head, neck and eyes of a standing
  * character look at a point (a sequence's look_at_camera: the camera's position in the

@@ -15,6 +15,10 @@ double elapsed_ms(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+float angle_deg(const glm::vec3& a, const glm::vec3& b) {
+  return degrees(std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0f, 1.0f)));
+}
+
 // Angle (degrees) of each example's stroke wrist from the axis apex -> target.
 std::vector<float> angles_from_axis(const PreparedCluster& cluster, const glm::vec3& target) {
   const glm::vec3 apex = cluster.shoulder_at_stroke;
@@ -47,6 +51,28 @@ double frame_rms_deg(const Motion& a, const Motion& b, std::span<const int> join
     sum += d * d;
   }
   return joints.empty() ? 0.0 : std::sqrt(sum / double(joints.size()));
+}
+
+double jerk_rms(const Motion& motion, std::span<const int> joints) {
+  const size_t frames = motion.frame_count();
+  if (frames < 4 || joints.empty()) return 0.0;
+  const double fps = motion.frame_rate > 0.0f ? motion.frame_rate : 30.0;
+  double sum = 0.0;
+  size_t count = 0;
+  std::vector<glm::dvec3> velocity(frames - 1);
+  for (int j : joints) {
+    for (size_t f = 0; f + 1 < frames; ++f) {
+      const glm::quat step = glm::inverse(motion.frame_rotations(f)[j]) * motion.frame_rotations(f + 1)[j];
+      velocity[f] = glm::dvec3(rotation_log(step)) * fps;
+    }
+    for (size_t f = 0; f + 3 < frames; ++f) {
+      // Second difference of the angular velocity: the jerk at frame f + 1.5.
+      const glm::dvec3 jerk = (velocity[f + 2] - 2.0 * velocity[f + 1] + velocity[f]) * (fps * fps);
+      sum += glm::dot(jerk, jerk);
+      ++count;
+    }
+  }
+  return count == 0 ? 0.0 : std::sqrt(sum / double(count));
 }
 
 double rms_deg(const Motion& a, const Motion& b, std::span<const int> joints) {
@@ -97,6 +123,9 @@ Status LeaveOneOutJob::Run() const {
   if (!full) return full.error();
   out->clear();
   for (const char* m : kLooMethods) (*out)[m];
+  if (out_coverage) *out_coverage = coverage_of(*full, full->shoulder_at_stroke, distance);
+  std::vector<double> example_jerk;
+  for (const Motion* m : motions) example_jerk.push_back(jerk_rms(*m, compare_joints));
   for (size_t k = 0; k < motions.size(); ++k) {
     std::vector<const Motion*> others;
     for (size_t i = 0; i < motions.size(); ++i)
@@ -108,13 +137,22 @@ Status LeaveOneOutJob::Run() const {
     const Motion& truth = *motions[k];
     const size_t n = others.size();
 
+    // The examples' own jerk: the mean over those the methods blend (all but k).
+    const double others_jerk =
+        (std::accumulate(example_jerk.begin(), example_jerk.end(), 0.0) - example_jerk[k]) / double(n);
+    const Coverage coverage = coverage_of(*rest, rest->shoulder_at_stroke, glm::length(target - rest->shoulder_at_stroke));
+    const bool in_coverage = angle_deg(target - rest->shoulder_at_stroke, coverage.axis) <= coverage.half_angle_deg;
+
     auto record = [&](const char* method, const SolveResult& r, double ms) {
       MethodScores& s = (*out)[method];
       s.rms_deg.push_back(rms_deg(r.motion, truth, compare_joints));
       s.stroke_rms_deg.push_back(frame_rms_deg(r.motion, truth, compare_joints, stroke_frame));
       s.final_error_mm.push_back(r.final_error_mm);
       s.solve_ms.push_back(ms);
+      s.max_correction_deg.push_back(r.max_correction_deg);
+      s.jerk_ratio.push_back(others_jerk > 0.0 ? jerk_rms(r.motion, compare_joints) / others_jerk : 0.0);
       s.failed += r.status != SolveStatus::Ok;
+      s.failed_in_coverage += r.status != SolveStatus::Ok && in_coverage;
     };
 
     {

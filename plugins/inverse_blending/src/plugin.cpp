@@ -208,7 +208,9 @@ dx_result choose_ik(const PluginState& state, const char* operation, uint32_t ik
                    std::to_string(kIkArmVersion) + " or newer (elbow_hinge); the loaded one is version " +
                    std::to_string(ik.version),
            DX_NOT_FOUND;
-  out = abi_ik_solver(ik, skeleton, ik_solver == DX_BLEND_IK_LIMITS);
+  // One IK, with joint limits by default: DX_BLEND_IK_BUILTIN (0) is ik.arm with the humanoid
+  // table widened to the blend, as DX_BLEND_IK_LIMITS; only _NOLIMITS switches them off.
+  out = abi_ik_solver(ik, skeleton, ik_solver != DX_BLEND_IK_NOLIMITS);
   return DX_OK;
 }
 
@@ -399,7 +401,8 @@ struct BlendRelease {
 
 struct BlendLoo {
   static constexpr const char* name = "blend.loo";
-  static constexpr uint32_t version = 1;
+  static constexpr uint32_t version = 2;
+  static constexpr size_t min_results_size = DX_BLEND_LOO_RESULTS_V1_SIZE;
   using Args = dx_blend_loo_args;
   using Results = dx_blend_loo_results;
 
@@ -415,7 +418,16 @@ struct BlendLoo {
         return error = "score arrays of method " + std::to_string(m) + " missing", DX_INVALID_ARGUMENT;
     }
     if (args.compare_joint_count > 0 && !args.compare_joints) return error = "compare_joints missing", DX_INVALID_ARGUMENT;
+    if (has_more(results))
+      for (size_t m = 0; m < methods; ++m)
+        if (!results.more[m].max_correction_deg || !results.more[m].jerk_ratio)
+          return error = "more score arrays of method " + std::to_string(m) + " missing", DX_INVALID_ARGUMENT;
     return DX_OK;
+  }
+
+  // Version 2 results with the parallel array of more scores.
+  static bool has_more(const Results& results) {
+    return results.struct_size >= sizeof(Results) && results.more != nullptr;
   }
 
   static void write_scores(const std::vector<double>& in, float* out) {
@@ -439,11 +451,24 @@ struct BlendLoo {
     if (dx_result r = choose_ik(state, name, args.ik_solver, args.skeleton, job.options.ik, error); r != DX_OK)
       return r;
     std::map<std::string, dx::blend::MethodScores> scores;
+    dx::blend::Coverage coverage;
     job.out = &scores;
+    job.out_coverage = &coverage;
     if (dx::Status s = job.Run(); !s) return error = s.message(), DX_INVALID_ARGUMENT;
+    if (results.struct_size >= sizeof(Results)) {
+      results.coverage_axis = to_dx(coverage.axis);
+      results.coverage_half_angle_deg = coverage.half_angle_deg;
+      results.coverage_spread_deg = coverage.spread_deg;
+    }
     results.method_count = 0;
     for (const char* method : dx::blend::kLooMethods) {
       const dx::blend::MethodScores& m = scores[method];
+      if (has_more(results)) {
+        dx_blend_loo_more_scores& more = results.more[results.method_count];
+        write_scores(m.max_correction_deg, more.max_correction_deg);
+        write_scores(m.jerk_ratio, more.jerk_ratio);
+        more.not_ok_in_coverage = static_cast<uint32_t>(m.failed_in_coverage);
+      }
       dx_blend_loo_scores& out = results.methods[results.method_count++];
       std::snprintf(out.method, sizeof(out.method), "%s", method);
       write_scores(m.rms_deg, out.rms_deg);

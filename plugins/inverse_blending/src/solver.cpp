@@ -72,14 +72,6 @@ WristGoal aim_wrist(const StrokeState& state, const ArmJoints& arm, const glm::v
 
 std::array<int, 3> ik_joints(const ArmJoints& arm) { return {arm.upper_arm, arm.forearm, arm.hand}; }
 
-glm::vec3 log_map(glm::quat q) {
-  if (q.w < 0.0f) q = -q;
-  const glm::vec3 v(q.x, q.y, q.z);
-  const float s = glm::length(v);
-  if (s < 1e-9f) return 2.0f * v;
-  return v * (2.0f * std::atan2(s, q.w) / s);
-}
-
 float posture_rms_deg(std::span<const glm::quat> a, std::span<const glm::quat> b, const ArmJoints& arm) {
   float sum = 0.0f;
   for (int j : ik_joints(arm)) {
@@ -102,7 +94,7 @@ void update_weights(const PreparedCluster& cluster, std::span<const glm::quat> i
     if (!support[i]) continue;
     const auto x = cluster.motions[i]->frame_rotations(cluster.stroke_frame);
     for (size_t k = 0; k < 3; ++k) {
-      const glm::vec3 t = log_map(glm::inverse(ik_local[joints[k]]) * x[joints[k]]);
+      const glm::vec3 t = rotation_log(glm::inverse(ik_local[joints[k]]) * x[joints[k]]);
       v[i * 9 + 3 * k + 0] = t.x;
       v[i * 9 + 3 * k + 1] = t.y;
       v[i * 9 + 3 * k + 2] = t.z;
@@ -168,6 +160,14 @@ glm::vec3 measure_final_error(const PreparedCluster& cluster, const glm::vec3& t
 }
 
 }  // namespace
+
+glm::vec3 rotation_log(glm::quat q) {
+  if (q.w < 0.0f) q = -q;
+  const glm::vec3 v(q.x, q.y, q.z);
+  const float s = glm::length(v);
+  if (s < 1e-9f) return 2.0f * v;
+  return v * (2.0f * std::atan2(s, q.w) / s);
+}
 
 void project_to_simplex(std::span<float> v, std::span<const char> support) {
   // Duchi et al. 2008: sort, find the threshold theta, clip.
@@ -324,6 +324,18 @@ glm::vec3 cone_apex(const PreparedCluster& c, const SolveOptions& options) {
   return eyes ? c.head_at_stroke : c.shoulder_at_stroke;
 }
 
+// The reason of insufficient_examples: where the target is and what would help.
+void refuse_direction(const glm::vec3& axis, float nearest_deg, const SolveOptions& options, size_t n,
+                      SolveResult& result) {
+  const std::string label = direction_label(axis);
+  result.status = SolveStatus::InsufficientExamples;
+  result.reason = fmt::format(
+      "{}: no example within {:.0f} deg of the target direction (nearest at {:.0f} deg); demonstrate more "
+      "gestures towards {}",
+      label, options.max_direction_gap_deg, nearest_deg, label);
+  result.weights.assign(n, 0.0f);
+}
+
 // The cone's initial weights, or false with result set to insufficient_examples when no
 // example points near the target's direction.
 bool coverage_weights(const PreparedCluster& c, const glm::vec3& target, const SolveOptions& options,
@@ -353,13 +365,7 @@ bool coverage_weights(const PreparedCluster& c, const glm::vec3& target, const S
   cone.out_widened = &result.cone_widened;
   const bool any_inside = cone.Run();
   if (nearest_deg <= options.max_direction_gap_deg && any_inside) return true;
-  const std::string label = direction_label(axis);
-  result.status = SolveStatus::InsufficientExamples;
-  result.reason = fmt::format(
-      "{}: no example within {:.0f} deg of the target direction (nearest at {:.0f} deg); demonstrate more "
-      "gestures towards {}",
-      label, options.max_direction_gap_deg, nearest_deg, label);
-  result.weights.assign(n, 0.0f);
+  refuse_direction(axis, nearest_deg, options, n, result);
   return false;
 }
 
@@ -392,6 +398,60 @@ void iterate_weights(const PreparedCluster& c, const glm::vec3& target, const So
   }
 }
 
+// WeightMethod::Directions: kernel weights in the plane of stroke directions (w0), then the
+// weights whose plain blend points at the target, nearest w0: each step measures the blend's own
+// ray by FK and corrects the linear model sum_i w_i x_i by the difference (a secant step), so the
+// final IK correction is left with what blending cannot do. False: outside the coverage.
+bool direction_weights(const PreparedCluster& c, const glm::vec3& target, const SolveOptions& options,
+                       std::vector<float>& weights, SolveResult& result) {
+  const size_t n = c.motions.size();
+  const glm::vec3 apex = result.cone_apex;
+  const float reach = glm::length(target - apex);
+  const DirectionPlane plane(apex, target);
+  const std::vector<glm::vec2> points = example_directions(c, apex, target, plane);
+  float nearest_deg = 180.0f;
+  for (const glm::vec2& p : points) nearest_deg = std::min(nearest_deg, degrees(glm::length(p)));
+  // Inside the cone of the examples' own directions a target is always solved; outside it, a
+  // target near an example still is (a little extrapolation), one far from every example not.
+  const Coverage coverage = coverage_of(c, apex, reach);
+  const float from_axis = degrees(std::acos(std::clamp(glm::dot(coverage.axis, result.cone_axis), -1.0f, 1.0f)));
+  if (from_axis > coverage.half_angle_deg && nearest_deg > options.max_direction_gap_deg) {
+    refuse_direction(result.cone_axis, nearest_deg, options, n, result);
+    return false;
+  }
+  float bandwidth = 0.0f;
+  const std::vector<float> w0 = kernel_weights(points, options.kernel, &bandwidth);
+  result.cone_half_angle_deg = degrees(options.kernel.support * bandwidth);  // the cone adapted to the spread
+  weights = w0;
+  if (!options.iterate) return true;
+  std::vector<char> support(n);
+  float variance = 0.0f;
+  for (size_t i = 0; i < n; ++i) {
+    support[i] = w0[i] > 0.0f;
+    variance += w0[i] * glm::dot(points[i], points[i]);
+  }
+  const float mu = options.kernel.regularization * (variance + 1e-8f);
+  StrokeState state;
+  for (int it = 0; it < options.kernel.pointing_iterations; ++it) {
+    blend_stroke(c, weights, state);
+    glm::vec2 predicted(0.0f);
+    for (size_t i = 0; i < n; ++i) predicted += weights[i] * points[i];
+    const glm::vec2 bias = plane.point(state.ray.origin + reach * state.ray.direction - apex) - predicted;
+    IterationRecord record;
+    const PointingError e = pointing_error(state.ray, target);
+    record.pointing_error_mm = to_mm(e.distance, options);
+    record.pointing_error_deg = e.angle_deg;
+    std::vector<float> updated = weights;
+    pointing_weights(points, bias, w0, support, mu, updated);
+    for (size_t i = 0; i < n; ++i) record.weight_change += std::fabs(updated[i] - weights[i]);
+    weights = std::move(updated);
+    result.history.push_back(record);
+    ++result.iterations;
+    if (record.weight_change < options.weight_tolerance) break;
+  }
+  return true;
+}
+
 // Inverse blending towards `target` in the body's frame as the examples stand (no turn).
 void solve_in_place(const PreparedCluster& c, const glm::vec3& target, const SolveOptions& options,
                     SolveResult& result) {
@@ -407,8 +467,12 @@ void solve_in_place(const PreparedCluster& c, const glm::vec3& target, const Sol
   }
   result.cone_axis = glm::normalize(target - apex);
   std::vector<float> weights;
-  if (!coverage_weights(c, target, options, weights, result)) return;
-  if (options.iterate && options.apply_ik && options.ik) iterate_weights(c, target, options, weights, result);
+  if (options.weight_method == WeightMethod::Directions) {
+    if (!direction_weights(c, target, options, weights, result)) return;
+  } else {
+    if (!coverage_weights(c, target, options, weights, result)) return;
+    if (options.iterate && options.apply_ik && options.ik) iterate_weights(c, target, options, weights, result);
+  }
 
   SolveResult final = synthesize_with_weights(c, target, weights, options);
   final.iterations = result.iterations;

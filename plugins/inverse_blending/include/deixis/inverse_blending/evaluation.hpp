@@ -15,8 +15,13 @@ struct MethodScores {
   std::vector<double> stroke_rms_deg;  // the same at the stroke frame
   std::vector<double> final_error_mm;  // finger ray to target, at the stroke
   std::vector<double> solve_ms;
+  std::vector<double> max_correction_deg;  // largest angle the final IK turns an arm joint (0: no IK)
+  std::vector<double> jerk_ratio;      // jerk_rms of the synthesized motion / mean jerk_rms of the examples used
   int failed = 0;                      // status other than ok
+  int failed_in_coverage = 0;          // of those, targets inside the other examples' coverage
 };
+
+
 
 // The methods compared, in report order.
 inline const char* const kLooMethods[] = {"inverse_blending", "ik_only", "nearest_ik", "knn_ik", "coordinate_search"};
@@ -40,6 +45,7 @@ struct LeaveOneOutJob {
   float distance = 2.0f;                   // input, skeleton units
   SolveOptions options;                    // input (units_per_metre, ik...)
   std::map<std::string, MethodScores>* out = nullptr;  // output
+  Coverage* out_coverage = nullptr;        // output, may be null: the whole cluster's coverage
 
   Status Run() const;  // an error names the example and the reason
 };
@@ -47,6 +53,11 @@ struct LeaveOneOutJob {
 // Joint-angle RMS (degrees) between two motions over `joints`, all frames or one frame.
 double rms_deg(const Motion& a, const Motion& b, std::span<const int> joints);
 double frame_rms_deg(const Motion& a, const Motion& b, std::span<const int> joints, size_t frame);
+
+// Root-mean-square joint jerk (third time derivative of the joint rotations, rad/s^3) over
+// `joints` and all frames: the angular velocity is the log of consecutive local rotations,
+// differenced twice more. Smoothness: a motion jerkier than its examples looks unnatural.
+double jerk_rms(const Motion& motion, std::span<const int> joints);
 
 // Coordinate descent on weights (the coordinate_search baseline); starts from `weights`.
 void coordinate_search(const PreparedCluster& cluster, const glm::vec3& target, std::span<float> weights);

@@ -69,6 +69,9 @@ struct BlendMotionJob {
   bool Run() const;
 };
 
+// The rotation vector (axis times angle, radians, angle <= pi) of q: the log map at identity.
+glm::vec3 rotation_log(glm::quat q);
+
 // ---------------------------------------------------------------------------------------------
 // The finger ray.
 
@@ -369,7 +372,31 @@ enum class ConePoints { Aim, Wrist };
 //           targets this moves the hand a lot).
 enum class AimMode { Rotate, Translate };
 
+// How solve() chooses the weights.
+//   Directions: each example is a point in the plane of stroke directions about the target's
+//           (the azimuthal-equidistant map of the sphere of directions seen from the apex: an
+//           azimuth and elevation with no pole); kernel interpolation there gives the initial
+//           weights w0; then the weights that make the plain blend point at the target, pulled
+//           towards w0, are found on the blend's own finger ray (see refine_pointing below);
+//   Posture: the cone's weights, then the iteration that moves the blend towards the IK
+//           posture (the paper's; the default before session 7).
+enum class WeightMethod { Directions, Posture };
+
+// Kernel interpolation in the plane of stroke directions (WeightMethod::Directions).
+// Defaults tuned by leave-one-out on Bandai raise-up-right-hand takes 001-012 only (the tune
+// set; docs/inverse_blending.md reports the other sets).
+struct DirectionKernel {
+  int neighbours = 9;             // the bandwidth: the angle to the k-th nearest example...
+  float scale = 0.5f;             // ...times this...
+  float min_bandwidth_deg = 2.0f; // ...at least this
+  float support = 3.0f;           // examples beyond support x bandwidth get no weight
+  float regularization = 1.0f;    // pull towards w0 (times the kernel's variance) vs pointing
+  int pointing_iterations = 3;    // FK measurements of the blend's ray in the refinement
+};
+
 struct SolveOptions {
+  WeightMethod weight_method = WeightMethod::Directions;
+  DirectionKernel kernel;
   ConeOrigin origin = ConeOrigin::Shoulder;
   ConePoints cone_points = ConePoints::Aim;
   AimMode aim = AimMode::Rotate;
@@ -452,6 +479,44 @@ Result<SolveResult> solve(const PreparedCluster& cluster, const glm::vec3& targe
 // baselines use it.
 SolveResult synthesize_with_weights(const PreparedCluster& cluster, const glm::vec3& target,
                                     std::span<const float> weights, const SolveOptions& options);
+
+// The directions the examples point in, seen from `apex` (the shoulder): each example's
+// direction is that of the point its finger ray reaches `reach` from the apex; the axis is
+// their normalised mean, half_angle_deg the largest angle of one from it and spread_deg their
+// RMS angle from it. A target whose direction lies within half_angle_deg of the axis is inside
+// the coverage.
+struct Coverage {
+  glm::vec3 axis{0.0f, 0.0f, 1.0f};
+  float half_angle_deg = 0.0f;
+  float spread_deg = 0.0f;
+};
+Coverage coverage_of(const PreparedCluster& cluster, const glm::vec3& apex, float reach);
+
+// Directions seen from `apex` as points of the plane tangent to the sphere of directions at the
+// target's direction t (radians): the log map, so the distance of a point from the origin is
+// its angle from t, and neither azimuth nor elevation has a pole there.
+struct DirectionPlane {
+  glm::vec3 t{0.0f, 0.0f, 1.0f};
+  glm::vec3 e1{1.0f, 0.0f, 0.0f}, e2{0.0f, 1.0f, 0.0f};
+
+  DirectionPlane(const glm::vec3& apex, const glm::vec3& target);
+  glm::vec2 point(const glm::vec3& direction) const;  // direction need not be unit
+};
+
+// The examples' stroke directions (their aim points at the target's distance) in that plane.
+std::vector<glm::vec2> example_directions(const PreparedCluster& cluster, const glm::vec3& apex,
+                                          const glm::vec3& target, const DirectionPlane& plane);
+
+// Gaussian kernel weights of the points about the origin (the target), bandwidth from the
+// k-th nearest; normalised. `out_bandwidth` (radians) may be null.
+std::vector<float> kernel_weights(std::span<const glm::vec2> points, const DirectionKernel& kernel,
+                                  float* out_bandwidth);
+
+// Minimises |sum_i w_i x_i + bias|^2 + mu |w - w0|^2 over the simplex of `support`
+// (projected gradient from w0): the weights whose blend points at the origin, as near w0 as
+// the pointing allows.
+void pointing_weights(std::span<const glm::vec2> points, const glm::vec2& bias, std::span<const float> w0,
+                      std::span<const char> support, float mu, std::span<float> weights);
 
 // Projection of v onto the probability simplex restricted to `support` (others become 0).
 void project_to_simplex(std::span<float> v, std::span<const char> support);
