@@ -18,6 +18,11 @@ namespace dx::runtime {
 
 struct App::Impl {
   Impl(const AppOptions& o, PluginHost& h) : options(o), host(h), world(clock_config(o)), devices(h, o.watchdog) {}
+  // Also when create() fails after the window attached (a scenario the loader refuses): the
+  // window's Vulkan objects go before the renderer's device (was a crash at exit).
+  ~Impl() {
+    if (frontend) frontend->detach();
+  }
 
   static ecs::ClockConfig clock_config(const AppOptions& o) {
     ecs::ClockConfig clock;

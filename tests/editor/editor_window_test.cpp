@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <sstream>
 
 #include "deixis/asset/scenario.hpp"
@@ -252,6 +253,21 @@ TEST_F(EditorWindow, EscapeWithUnsavedChangesAsksFirst) {
   ASSERT_TRUE(status.has_value()) << "Quit without saving did not end the run\n" << context();
   EXPECT_EQ(*status, 0) << context();
   EXPECT_EQ(run_command("cat " + file().string()).output, bytes_before) << "the file was written";
+}
+
+// A file the strict loader refuses is not opened: exit 1, the file and the JSON path named (the
+// window had attached: this once crashed at exit). Without a window --edit is refused.
+TEST_F(EditorWindow, ALoaderErrorNamesTheJsonPathAndExits1) {
+  const fs::path bad = dir_ / "bad.json";
+  { std::ofstream(bad) << R"({"name": "x", "cameras": [], "objects": [{"name": 3}]})"; }
+  const CommandResult refused = run_command("DISPLAY=" + xvfb_->display() + " " + DEIXIS_BIN_DIR + "/deixis run --edit --scenario " +
+                                            bad.string() + " --frames 2");
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_NE(refused.output.find(bad.string() + ": /character: missing"), std::string::npos) << refused.output;
+  const CommandResult offscreen = run_command(std::string(DEIXIS_BIN_DIR) + "/deixis run --edit --offscreen --frames 1 --frames-dir - --scenario " +
+                                              file().string());
+  EXPECT_EQ(offscreen.exit_code, 1) << offscreen.output;
+  EXPECT_NE(offscreen.output.find("--edit needs a window"), std::string::npos) << offscreen.output;
 }
 
 }  // namespace
