@@ -93,12 +93,71 @@ bool DetectStrokeJob::Validate() const {
          arm_length > 0.0f && options.window >= 1;
 }
 
+namespace {
+
+// The arrival at a slow stretch: the first frame of the run of frames around `slowest`, within
+// (lo, hi), whose speed is within `band` of the speed range above the minimum.
+int arrival(const std::vector<float>& speed, int slowest, int lo, int hi, float peak, float band) {
+  const float threshold = speed[slowest] + band * (peak - speed[slowest]);
+  int first = slowest;
+  while (first - 1 > lo && first - 1 <= hi && speed[first - 1] <= threshold) --first;
+  return first;
+}
+
+// The speed range bands of an arrival: a hold at the end is still (as step 5's hold, within 5%
+// of the range above the minimum); a drifting hold never is, so it gets a wider band.
+constexpr float kHoldBand = 0.05f;
+constexpr float kDriftBand = 0.15f;
+// A hand that is still (a stroke at the end): slower than this x its outward peak. A hand that
+// merely slows down, at a quarter of its peak when the clip ends, is still arriving.
+constexpr float kStill = 0.20f;
+
+}  // namespace
+
+// Steps 3 and 7: no return phase. A stroke at the end when the hand stops and stays; else the
+// refusal says the motion is monotonic.
+bool DetectStrokeJob::StrokeAtEnd(const std::vector<float>& speed, int extreme, float reach) const {
+  const int n = static_cast<int>(speed.size());
+  StrokeResult result;
+  result.extreme_frame = extreme;
+  result.outward_peak_frame = argmax(speed, 0, std::max(extreme, 1));
+  result.outward_peak_speed = speed[result.outward_peak_frame];
+  const float still = kStill * result.outward_peak_speed;
+  int tail = n - 1;  // the still stretch reaching the last frame
+  while (tail - 1 > result.outward_peak_frame && speed[tail - 1] <= still) --tail;
+  const float held_s = float(n - 1 - tail) / frame_rate;
+  const float drift = glm::length(wrist_positions[n - 1] - wrist_positions[tail]);
+  const float away = 100.0f * glm::length(wrist_positions[n - 1] - wrist_positions[0]) / reach;
+  if (!(speed[n - 1] <= still) || held_s < options.min_end_hold_s)
+    return Fail(fmt::format("no return phase and no stop: the wrist ends {:.0f}% of its reach from the start and is "
+                            "still moving (monotonic motion); record until the hand has stopped at the target for "
+                            "{:.1f} s or is back at rest",
+                            away, options.min_end_hold_s));
+  if (drift > options.max_end_drift * reach)
+    return Fail(fmt::format("no return phase and no hold: the hand slows down but drifts {:.0f}% of its reach before "
+                            "the motion ends (monotonic motion); hold the hand still at the target, or bring it "
+                            "back to rest",
+                            100.0f * drift / reach));
+  int slowest = tail;
+  for (int i = tail; i < n; ++i)
+    if (speed[i] < speed[slowest]) slowest = i;
+  result.stroke_frame = arrival(speed, slowest, result.outward_peak_frame, n - 1, result.outward_peak_speed, kHoldBand);
+  result.stroke_speed = speed[slowest];
+  result.return_peak_frame = n - 1;
+  result.return_peak_speed = speed[n - 1];
+  result.at_end = true;
+  result.stroke_time_s = result.stroke_frame / frame_rate;
+  *out_result = result;
+  return true;
+}
+
+bool DetectStrokeJob::Fail(std::string reason) const {
+  if (out_reason) *out_reason = std::move(reason);
+  return false;
+}
+
 bool DetectStrokeJob::Run() const {
-  auto fail = [&](std::string reason) {
-    if (out_reason) *out_reason = std::move(reason);
-    return false;
-  };
-  if (!Validate()) return fail(fmt::format("invalid input ({} frames, frame rate {})", wrist_positions.size(), frame_rate));
+  if (!Validate()) return Fail(fmt::format("invalid input ({} frames, frame rate {})", wrist_positions.size(), frame_rate));
   const int n = static_cast<int>(wrist_positions.size());
   const int window = options.window | 1;  // odd
   const std::vector<float> speed = moving_average(median_filter(raw_speed(wrist_positions, frame_rate), window), window);
@@ -110,13 +169,12 @@ bool DetectStrokeJob::Run() const {
   const int extreme = argmax(distance, 0, n - 1);
   const float reach = distance[extreme];
   if (reach < options.min_extent * arm_length)
-    return fail(fmt::format("no movement: the wrist moves at most {:.3g} from its start ({:.0f}% of the arm length, "
-                            "need {:.0f}%)", reach, 100.0f * reach / arm_length, 100.0f * options.min_extent));
+    return Fail(fmt::format("no movement: the wrist moves at most {:.3g} from its start ({:.0f}% of the arm length, "
+                            "need {:.0f}%); move the hand out to the target",
+                            reach, 100.0f * reach / arm_length, 100.0f * options.min_extent));
+  if (extreme < 1) return Fail("no outward phase: the wrist starts at its extreme; start the recording at rest");
   const float come_back = reach - distance[n - 1];
-  if (come_back < options.min_return * reach || extreme >= n - 2)
-    return fail(fmt::format("no return phase: the wrist ends {:.0f}% of its reach from the start (monotonic motion)",
-                            100.0f * distance[n - 1] / reach));
-  if (extreme < 1) return fail("no outward phase: the wrist starts at its extreme");
+  if (come_back < options.min_return * reach || extreme >= n - 2) return StrokeAtEnd(speed, extreme, reach);
 
   StrokeResult result;
   result.extreme_frame = extreme;
@@ -125,7 +183,9 @@ bool DetectStrokeJob::Run() const {
   result.outward_peak_speed = speed[result.outward_peak_frame];
   result.return_peak_speed = speed[result.return_peak_frame];
   const int lo = result.outward_peak_frame, hi = result.return_peak_frame;
-  if (hi - lo < 2) return fail("no stroke: the outward and return speed peaks are adjacent");
+  if (hi - lo < 2)
+    return Fail("no stroke: the outward and return speed peaks are adjacent (the hand swings through its farthest "
+                "point without slowing down); pause at the target");
 
   int stroke = lo;
   for (int i = lo + 1; i <= hi; ++i)
@@ -133,11 +193,35 @@ bool DetectStrokeJob::Run() const {
   result.stroke_frame = stroke;
   result.stroke_speed = speed[stroke];
   const float smaller_peak = std::min(result.outward_peak_speed, result.return_peak_speed);
-  if (!(result.stroke_speed <= options.max_pause * smaller_peak))
-    return fail(fmt::format("no clear stroke: the hand never slows down between the outward and return phases "
-                            "(slowest {:.3g}/s, peaks {:.3g}/s and {:.3g}/s)",
-                            result.stroke_speed, result.outward_peak_speed, result.return_peak_speed));
+  if (!(result.stroke_speed <= options.max_pause * smaller_peak)) return DriftingHold(speed, result);
+  Refine(speed, window, result);
+  *out_result = result;
+  return true;
+}
 
+// Step 6: the minimum is not clearly below both peaks; a hold that drifts is still a stroke
+// when the hand has slowed well below its outward speed and returns faster than it drifts.
+bool DetectStrokeJob::DriftingHold(const std::vector<float>& speed, StrokeResult& result) const {
+  const bool slowed = result.stroke_speed <= options.max_pause * result.outward_peak_speed;
+  const bool returns_faster = result.stroke_speed <= options.max_drift_pause * result.return_peak_speed;
+  if (!slowed || !returns_faster)
+    return Fail(fmt::format("no clear stroke: the hand never slows down between the outward and return phases "
+                            "(slowest {:.3g}/s, peaks {:.3g}/s and {:.3g}/s); pause at the target for a moment",
+                            result.stroke_speed, result.outward_peak_speed, result.return_peak_speed));
+  result.stroke_frame = arrival(speed, result.stroke_frame, result.outward_peak_frame, result.return_peak_frame,
+                                result.outward_peak_speed, kDriftBand);
+  result.stroke_time_s = result.stroke_frame / frame_rate;
+  result.drifting_hold = true;
+  *out_result = result;
+  return true;
+}
+
+// Step 5's refinement of an accepted stroke: a hold's arrival, the velocity reversal or the
+// parabola's vertex.
+void DetectStrokeJob::Refine(const std::vector<float>& speed, int window, StrokeResult& result) const {
+  const int lo = result.outward_peak_frame, hi = result.return_peak_frame;
+  int stroke = result.stroke_frame;
+  const float smaller_peak = std::min(result.outward_peak_speed, result.return_peak_speed);
   // A hold: the hand arrives, stays, then returns. When the slow run around the minimum
   // (within 5% of the speed range) lasts at least two filter windows, the stroke is its first
   // frame, so examples with holds of different lengths align on the moment the hand reaches
@@ -165,8 +249,6 @@ bool DetectStrokeJob::Run() const {
   }
   result.stroke_frame = stroke;
   result.stroke_time_s = position / frame_rate;
-  *out_result = result;
-  return true;
 }
 
 std::vector<glm::vec3> wrist_track(const Skeleton& skeleton, const Motion& motion, int hand_joint) {

@@ -15,10 +15,20 @@
 //      there is no such reversal. When the hand holds (a run of at least two windows of frames
 //      within 5% of the speed range above the minimum), the first frame of that run: the moment
 //      the hand arrives, not a noise minimum inside the hold.
-// Refused, with a reason, when no clear stroke exists: the wrist barely moves
-// (`min_extent`), it never comes back (`min_return`: monotonic motion), or the speed does not
-// drop clearly between the two peaks (`max_pause`). Thresholds are relative to the arm
-// length or the peak speeds, so they hold in metres and centimetres.
+//   6. a hold that drifts (the hand keeps moving slowly at the target, and returns slower than
+//      it went out, so the minimum is not below max_pause x the smaller peak): accepted when
+//      the minimum is below max_pause x the outward peak and below max_drift_pause x the return
+//      peak; the stroke is the arrival, the first frame of the slow run (within 15% of the
+//      speed range above the minimum) around the minimum;
+//   7. a stroke at the end of the motion (no return phase): accepted when, after the outward
+//      peak, the hand slows below 0.2 x that peak (still) and stays so to the last frame for at
+//      least min_end_hold_s, moving at most max_end_drift x its reach meanwhile; the stroke is
+//      the arrival, the first frame of the still run (within 5%, as a hold in step 5).
+// Refused, with a reason saying what to change, when no clear stroke exists: the wrist barely
+// moves (`min_extent`), it never comes back and never stops (monotonic motion), or the speed
+// does not drop clearly between the outward and return phases (`max_pause`). Thresholds are
+// relative to the arm length, the reach or the peak speeds, so they hold in metres and
+// centimetres.
 #include <span>
 #include <string>
 #include <vector>
@@ -34,6 +44,10 @@ struct StrokeOptions {
   float min_extent = 0.10f;  // the wrist must move at least this x arm length from its start
   float min_return = 0.30f;  // ... and come back at least this fraction of that distance
   float max_pause = 0.50f;   // the speed minimum must be below this x the smaller peak
+  // A drifting hold: the minimum below max_pause x the outward peak and this x the return peak.
+  float max_drift_pause = 0.80f;
+  float min_end_hold_s = 0.20f;  // a stroke at the end: the hand stays slow at least this long
+  float max_end_drift = 0.25f;   // ... and moves at most this x its reach meanwhile
 };
 
 struct StrokeResult {
@@ -45,6 +59,8 @@ struct StrokeResult {
   float outward_peak_speed = 0.0f;  // units per second, filtered
   float return_peak_speed = 0.0f;
   float stroke_speed = 0.0f;
+  bool drifting_hold = false;   // accepted as a hold that drifts (step 6)
+  bool at_end = false;          // accepted as a stroke at the end of the motion (step 7)
 };
 
 struct DetectStrokeJob {
@@ -59,6 +75,12 @@ struct DetectStrokeJob {
   bool Validate() const;
   // False when the input is invalid or there is no clear stroke; *out_reason says which.
   bool Run() const;
+
+ private:
+  bool Fail(std::string reason) const;
+  bool StrokeAtEnd(const std::vector<float>& speed, int extreme, float reach) const;
+  bool DriftingHold(const std::vector<float>& speed, StrokeResult& result) const;
+  void Refine(const std::vector<float>& speed, int window, StrokeResult& result) const;
 };
 
 // Wrist positions of `motion` relative to the root joint's position, one per frame.

@@ -1,5 +1,6 @@
 // Stroke detection on synthetic wrist tracks with a known stroke (clean, with jitter, with a
-// hold), refusals (no movement, monotonic, no pause), FK motions and real Bandai mocap.
+// hold, a hold that drifts, a stroke at the end), refusals (no movement, monotonic, a drifting
+// end, no pause), FK motions and real Bandai mocap.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -108,12 +109,68 @@ TEST(DetectStroke, RefusesNoMovement) {
   EXPECT_NE(d.reason.find("no movement"), std::string::npos) << d.reason;
 }
 
+TEST(DetectStroke, AcceptsAStrokeAtTheEndOfTheMotion) {
+  GestureSpec g;
+  g.hold = 10.0;  // rises, arrives at 1.3 s and holds there until the clip ends (3 s)
+  const Detected d = detect(track_of(g, 0.5f));
+  ASSERT_TRUE(d.ok) << d.reason;
+  EXPECT_TRUE(d.result.at_end);
+  EXPECT_NEAR(d.result.stroke_time_s, g.stroke, 3.0 / 30.0);
+}
+
 TEST(DetectStroke, RefusesMonotonicMotion) {
   GestureSpec g;
-  g.hold = 10.0;  // rises and never returns within the clip
+  g.stroke = 3.4;  // the hand still rises when the clip ends at 3 s: no return, no stop
+  g.hold = 10.0;
   const Detected d = detect(track_of(g, 0.5f));
   EXPECT_FALSE(d.ok);
   EXPECT_NE(d.reason.find("monotonic"), std::string::npos) << d.reason;
+  EXPECT_NE(d.reason.find("record until"), std::string::npos) << d.reason;  // says what to do
+}
+
+// Out (min-jerk, 0.4 s..stroke), then a constant drift along `drift` from the stroke for
+// drift_s, then (when return_end > 0) back to the start (min-jerk) while the drift slows down.
+std::vector<glm::vec3> drifting_track(double stroke, double drift_s, glm::vec3 drift, double return_end,
+                                      int frames = 90) {
+  const glm::vec3 rest(-0.2f, 0.8f, 0.0f), out = 0.5f * glm::normalize(glm::vec3(-0.3f, 0.8f, 0.5f));
+  const double rise_start = 0.4;
+  std::vector<glm::vec3> track;
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / 30.0;
+    const glm::vec3 held = rest + out + drift * float(std::clamp(t - stroke, 0.0, drift_s));
+    if (t <= stroke) {
+      track.push_back(rest + out * float(test::min_jerk((t - rise_start) / (stroke - rise_start))));
+    } else if (return_end <= 0.0 || t <= stroke + drift_s) {
+      track.push_back(held);
+    } else {
+      // The drift does not stop at once: it slows to nothing over the return.
+      const double since = t - stroke - drift_s, duration = return_end - stroke - drift_s;
+      const float back = float(test::min_jerk(since / duration));
+      const float carried = float(std::max(since * (1.0 - since / duration), 0.0));
+      track.push_back(held + (rest - held) * back + drift * carried);
+    }
+  }
+  return track;
+}
+
+TEST(DetectStroke, AcceptsAHoldThatDrifts) {
+  // Out in 0.6 s (peak 1.56 m/s), a hold drifting sideways at 0.5 m/s for 0.6 s, a slow return
+  // (peak about 0.75 m/s): the hand never gets below half the return's peak speed, but it
+  // clearly arrived. The stroke is the arrival.
+  const Detected d = detect(drifting_track(1.0, 0.6, glm::vec3(0.5f, 0.0f, 0.0f), 2.95));
+  ASSERT_TRUE(d.ok) << d.reason;
+  EXPECT_TRUE(d.result.drifting_hold);
+  // The filtered speed never settles in a drifting hold: the arrival is found a little early.
+  EXPECT_NEAR(d.result.stroke_time_s, 1.0, 4.0 / 30.0);
+}
+
+TEST(DetectStroke, RefusesAnEndThatKeepsDrifting) {
+  // The hand slows down after the outward movement (to 0.15 m/s, under a fifth of its peak) but
+  // keeps sliding to the end (0.26 m, half its reach): no hold, no return.
+  const Detected d = detect(drifting_track(1.3, 10.0, glm::vec3(0.15f, 0.0f, 0.0f), 0.0));
+  EXPECT_FALSE(d.ok);
+  EXPECT_NE(d.reason.find("drifts"), std::string::npos) << d.reason;
+  EXPECT_NE(d.reason.find("hold the hand still"), std::string::npos) << d.reason;
 }
 
 TEST(DetectStroke, RefusesMotionWithoutPause) {
@@ -126,6 +183,7 @@ TEST(DetectStroke, RefusesMotionWithoutPause) {
   const Detected d = detect(circle);
   EXPECT_FALSE(d.ok);
   EXPECT_NE(d.reason.find("no clear stroke"), std::string::npos) << d.reason;
+  EXPECT_NE(d.reason.find("pause at the target"), std::string::npos) << d.reason;
 }
 
 TEST(DetectStroke, InvalidInputIsReported) {
