@@ -13,6 +13,7 @@
 #include "deixis/ops/blend.hpp"
 #include "deixis/ops/cluster_source.hpp"
 #include "deixis/ops/views.hpp"
+#include "ik_solver.hpp"  // tests/blend: deixis_ik called as blend.inverse calls ik.arm
 
 namespace {
 
@@ -50,6 +51,10 @@ struct OpsFixture {
     prepared = std::move(*p);
     options.units_per_metre = source->units_per_metre;
     options.tip_offset = source->tip_offset;
+    // As BlendClient's default request: ik.arm with the humanoid limits (widened to the blend),
+    // no turn (the targets are in front), gaze on. Without an IK solve() is an error return.
+    options.ik = dx::blend::test::arm_ik(/*limits=*/true);
+    options.turn.enabled = false;
     std::mt19937 rng(1);
     std::uniform_real_distribution<float> az(-60.0f, 10.0f), el(-20.0f, 30.0f), dist(1.0f, 3.0f);
     while (targets.size() < 64) {
@@ -57,6 +62,10 @@ struct OpsFixture {
       const glm::vec3 dir(std::sin(a_) * std::cos(e), std::sin(e), std::cos(a_) * std::cos(e));
       targets.push_back(source->shoulder_at_stroke + dist(rng) * source->units_per_metre * dir);
     }
+    // The benchmark times real solves: refuse to run when one fails.
+    auto r = dx::blend::solve(prepared, targets[0], options);
+    if (!r) error = "direct solve: " + r.error().message;
+    else if (r->status != dx::blend::SolveStatus::Ok) error = "direct solve: " + r->reason;
   }
 };
 
