@@ -75,6 +75,7 @@ struct DeviceManager::Slot {
   // with every open).
   uint64_t driver_errors_before = 0, driver_dropped_before = 0, driver_errors = 0, driver_dropped = 0;
   bool driver_has_stats = true;    // false once the driver answered DX_NOT_SUPPORTED
+  std::string driver_priority;     // the last "priority" reply
   uint64_t next_stats_ns = 0;
   bool ever_streamed = false;
   bool reopening = false;          // the next successful open counts as a reopen
@@ -351,6 +352,7 @@ std::vector<DeviceSnapshot> DeviceManager::snapshot(uint64_t now_ns) const {
     s.reopens = slot.reopens;
     s.driver_errors = slot.driver_errors_before + slot.driver_errors;
     s.driver_dropped = slot.driver_dropped_before + slot.driver_dropped;
+    s.driver_priority = slot.driver_priority;
     s.ever_streamed = slot.ever_streamed;
     if (slot.has_valid) s.last_sample_age_s = to_s(now_ns > slot.last_valid_ns ? now_ns - slot.last_valid_ns : 0);
     // Frames over the span between the oldest and newest arrival (the oldest's own frames
@@ -405,6 +407,8 @@ void DeviceManager::read_driver_stats(Slot& slot, uint64_t now_ns) {
     slot.driver_errors = errors;
     slot.driver_dropped = dropped;
   }
+  const CommandReply priority = slot.device.command("priority", "");
+  if (priority.result == DX_OK) slot.driver_priority = priority.reply;
 }
 
 // Closes the slot's device, keeping its driver counters.

@@ -69,6 +69,9 @@ struct DeviceSnapshot {
   // samples it dropped because the host read too slowly. 0 for drivers without "stats".
   uint64_t driver_errors = 0;
   uint64_t driver_dropped = 0;
+  // The scheduling of the driver's reader thread (its "priority" command, e.g. "SCHED_FIFO 10");
+  // "" for drivers that do not say.
+  std::string driver_priority;
   double rate_hz = 0;             // frames (distinct sequences) per second over the last ~1 s
   double last_sample_age_s = -1;  // -1 before the first valid sample
   bool ever_streamed = false;

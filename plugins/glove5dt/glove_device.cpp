@@ -20,10 +20,12 @@ std::string side_name(const GloveIdentity& id) { return hand_name(id.hand); }
 
 }  // namespace
 
-GloveDevice::GloveDevice(std::unique_ptr<FrameSource> source, GloveIdentity identity, CalibrationOptions calibration)
+GloveDevice::GloveDevice(std::unique_ptr<FrameSource> source, GloveIdentity identity, CalibrationOptions calibration,
+                         kit::Realtime realtime)
     : source_(std::move(source)),
       identity_(std::move(identity)),
       queue_(dropped),
+      realtime_(realtime),
       calibration_(std::move(calibration)) {
   state_.set(DX_DEVICE_CONNECTING, "waiting for the first packet: " + identity_.description);
   reader_ = std::jthread([this](std::stop_token stop) { run(stop); });
@@ -54,6 +56,13 @@ dx_result GloveDevice::read(std::span<dx_sample> out, uint32_t& count, uint32_t 
 }
 
 void GloveDevice::run(std::stop_token stop) {
+  std::string priority, refused;
+  const bool prepared = kit::prepare_reader_thread("glove5dt", realtime_, priority, refused);
+  set_reader_priority(priority);
+  if (!prepared) {
+    state_.set(DX_DEVICE_FAILED, refused);
+    return;
+  }
   std::vector<RawFrame> frames;
   while (!stop.stop_requested()) {
     frames.clear();

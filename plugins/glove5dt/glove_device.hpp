@@ -8,6 +8,7 @@
 #define DEIXIS_GLOVE5DT_GLOVE_DEVICE_HPP
 
 #include <deixis/kit/device.hpp>
+#include <deixis/kit/reader_thread.hpp>
 #include <deixis/kit/sample_queue.hpp>
 
 #include <atomic>
@@ -32,7 +33,8 @@ struct CalibrationOptions {
 
 class GloveDevice final : public kit::Device {
  public:
-  GloveDevice(std::unique_ptr<FrameSource> source, GloveIdentity identity, CalibrationOptions calibration);
+  GloveDevice(std::unique_ptr<FrameSource> source, GloveIdentity identity, CalibrationOptions calibration,
+              kit::Realtime realtime = kit::Realtime::kAuto);
   ~GloveDevice() override;
 
   dx_device_status status(std::string& reason) const override;
@@ -54,6 +56,7 @@ class GloveDevice final : public kit::Device {
   kit::DeviceState state_;
   kit::SampleQueue queue_;
   std::atomic<bool> lost_{false};
+  const kit::Realtime realtime_;
   uint64_t sequence_ = 0;  // reader thread only
 
   mutable std::mutex mutex_;  // guards what commands change: calibration and the latest frame

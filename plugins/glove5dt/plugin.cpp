@@ -2,6 +2,7 @@
 // HID) as a device plugin. Config: docs/devices/glove5dt.md.
 #include <deixis/kit/config.hpp>
 #include <deixis/kit/device.hpp>
+#include <deixis/kit/reader_thread.hpp>
 #include <deixis/kit/serial_port.hpp>
 
 #include <cstdio>
@@ -24,6 +25,7 @@ constexpr dx_config_key kKeys[] = {
     {sizeof(dx_config_key), "calibration", "path", "",
      "calibration file loaded at open (when it exists) and written by save_calibration"},
     {sizeof(dx_config_key), "auto_calibrate", "bool", "0", "widen the calibration to every reading seen"},
+    kit::kRealtimeKey,
 };
 
 struct Settings {
@@ -33,6 +35,7 @@ struct Settings {
   std::optional<Hand> hand;
   bool auto_calibrate = false;
   std::string calibration_path;
+  kit::Realtime realtime = kit::Realtime::kAuto;
 };
 
 // The kit's Config wants key=value: a bare "usb" is "usb=any".
@@ -79,7 +82,8 @@ bool parse_settings(const char* text, Settings& s, std::string& error) {
   int64_t baud = 19200;
   std::string model = "5", hand;
   if (!c.integer("baud", 300, 1000000, baud, error) || !c.choice("model", {"5", "16"}, model, error) ||
-      !c.choice("hand", {"left", "right"}, hand, error) || !c.flag("auto_calibrate", s.auto_calibrate, error)) {
+      !c.choice("hand", {"left", "right"}, hand, error) || !c.flag("auto_calibrate", s.auto_calibrate, error) ||
+      !kit::parse_realtime(c, s.realtime, error) || !kit::check_realtime(s.realtime, error)) {
     return false;
   }
   if (s.usb && !parse_vid_pid(c.text("usb"), s.usb_options, error)) return false;
@@ -110,7 +114,7 @@ dx_result open_glove(const kit::Host& host, const char* config, std::unique_ptr<
   CalibrationOptions calibration;
   if (!initial_calibration(s, identity.model, calibration, error)) return DX_INVALID_ARGUMENT;
   host.log(DX_LOG_INFO, "glove5dt: " + identity.description);
-  out = std::make_unique<GloveDevice>(std::move(source), std::move(identity), std::move(calibration));
+  out = std::make_unique<GloveDevice>(std::move(source), std::move(identity), std::move(calibration), s.realtime);
   return DX_OK;
 }
 

@@ -3,6 +3,7 @@
 // pushes samples into the kit's queue and sends the hub's replies; read() drains the queue.
 #include <deixis/kit/config.hpp>
 #include <deixis/kit/device.hpp>
+#include <deixis/kit/reader_thread.hpp>
 #include <deixis/kit/sample_queue.hpp>
 
 #include <array>
@@ -22,6 +23,7 @@ const dx_config_key kKeys[] = {
      "IPv4 address to listen on; 0.0.0.0 accepts trackers on the network"},
     {sizeof(dx_config_key), "sites", "string", "",
      "MAC/ID:SITE,... e.g. AA:BB:CC:DD:EE:01/0:spine; other sensors become channels tracker_<mac>_<id>"},
+    kit::kRealtimeKey,
 };
 
 constexpr int kWaitMs = 20;              // tick granularity: stall detection and heartbeats
@@ -31,8 +33,12 @@ constexpr int kDatagramsPerTick = 256;   // then tick, so a flood cannot starve 
 class SlimeVrDevice final : public kit::Device {
  public:
   SlimeVrDevice(const kit::Host& host, std::unique_ptr<UdpSocket> socket, std::vector<SiteAssignment> sites,
-                std::string listening)
-      : host_(host), socket_(std::move(socket)), hub_(std::move(sites), std::move(listening)), queue_(dropped) {
+                std::string listening, kit::Realtime realtime)
+      : host_(host),
+        socket_(std::move(socket)),
+        hub_(std::move(sites), std::move(listening)),
+        queue_(dropped),
+        realtime_(realtime) {
     channels_ = hub_.channels();
     channels_size_ = channels_.size();
     publish_status();
@@ -64,6 +70,13 @@ class SlimeVrDevice final : public kit::Device {
 
  private:
   void run(const std::stop_token& stop) {
+    std::string priority, refused;
+    const bool prepared = kit::prepare_reader_thread("slimevr", realtime_, priority, refused);
+    set_reader_priority(priority);
+    if (!prepared) {
+      state_.set(DX_DEVICE_FAILED, refused);
+      return;
+    }
     std::array<uint8_t, kDatagramCapacity> buffer;
     std::vector<dx_sample> samples;
     std::vector<Reply> replies;
@@ -126,6 +139,7 @@ class SlimeVrDevice final : public kit::Device {
   TrackerHub hub_;  // the reader's, and "trackers" under hub_mutex_
   kit::DeviceState state_;
   kit::SampleQueue queue_;
+  const kit::Realtime realtime_;
   mutable std::mutex channels_mutex_;
   std::vector<dx_channel_info> channels_;
   size_t channels_size_ = 0;
@@ -136,7 +150,8 @@ class SlimeVrDevice final : public kit::Device {
   std::jthread reader_;  // last: stopped and joined before the rest is destroyed
 };
 
-bool read_config(const char* text, Endpoint& address, std::vector<SiteAssignment>& sites, std::string& error) {
+bool read_config(const char* text, Endpoint& address, std::vector<SiteAssignment>& sites, kit::Realtime& realtime,
+                 std::string& error) {
   kit::Config config;
   if (!kit::Config::parse(text, kKeys, config, error)) return false;
   int64_t port = 6969;
@@ -148,16 +163,19 @@ bool read_config(const char* text, Endpoint& address, std::vector<SiteAssignment
   }
   address.port = static_cast<uint16_t>(port);
   std::vector<std::string> items;
-  return config.list("sites", items, error) && parse_sites(items, sites, error);
+  return config.list("sites", items, error) && parse_sites(items, sites, error) &&
+         kit::parse_realtime(config, realtime, error) && kit::check_realtime(realtime, error);
 }
 
 dx_result open_slimevr(const kit::Host& host, const char* text, std::unique_ptr<kit::Device>& out, std::string& error) {
   Endpoint address;
   std::vector<SiteAssignment> sites;
-  if (!read_config(text, address, sites, error)) return DX_INVALID_ARGUMENT;
+  kit::Realtime realtime = kit::Realtime::kAuto;
+  if (!read_config(text, address, sites, realtime, error)) return DX_INVALID_ARGUMENT;
   std::unique_ptr<UdpSocket> socket = UdpSocket::bind(address, error);
   if (socket == nullptr) return DX_ERROR;  // busy or absent now, maybe not later: the host retries
-  out = std::make_unique<SlimeVrDevice>(host, std::move(socket), std::move(sites), "UDP " + format_endpoint(address));
+  out = std::make_unique<SlimeVrDevice>(host, std::move(socket), std::move(sites), "UDP " + format_endpoint(address),
+                                         realtime);
   return DX_OK;
 }
 

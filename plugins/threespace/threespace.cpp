@@ -4,10 +4,9 @@
 // Protocol: codec.hpp; user's page: docs/devices/threespace.md.
 #include <deixis/kit/config.hpp>
 #include <deixis/kit/device.hpp>
+#include <deixis/kit/reader_thread.hpp>
 #include <deixis/kit/sample_queue.hpp>
 #include <deixis/kit/serial_port.hpp>
-
-#include <pthread.h>
 
 #include <algorithm>
 #include <atomic>
@@ -33,6 +32,7 @@ constexpr dx_config_key kKeys[] = {
      "logical ids behind one dongle, e.g. 0,1,2,3,4 (0xF8 framing); absent: one wired unit"},
     {sizeof(dx_config_key), "sites", "string", "", "channel names in unit order, e.g. spine,head (default unit<id>)"},
     {sizeof(dx_config_key), "rate", "float", "120", "stream rate of every unit in Hz (1..1000)"},
+    kit::kRealtimeKey,
 };
 
 constexpr size_t kMaxUnits = 15;          // logical ids of one dongle (0..14)
@@ -57,6 +57,7 @@ struct Settings {
   std::vector<uint8_t> ids;  // one entry (0) for a wired unit
   std::vector<std::string> sites;
   double rate_hz = 120;
+  kit::Realtime realtime = kit::Realtime::kAuto;
 };
 
 bool parse_ids(const kit::Config& config, Settings& s, std::string& error) {
@@ -110,7 +111,8 @@ bool parse_settings(const char* text, Settings& s, std::string& error) {
       !config.number("rate", 1, 1000, s.rate_hz, error))
     return false;
   s.baud = static_cast<int>(baud);
-  return parse_ids(config, s, error) && parse_sites(config, s, error);
+  return parse_ids(config, s, error) && parse_sites(config, s, error) && kit::parse_realtime(config, s.realtime, error) &&
+         kit::check_realtime(s.realtime, error);
 }
 
 struct Unit {
@@ -209,10 +211,12 @@ class ThreeSpace final : public kit::Device {
   }
 
   void run(std::stop_token stop) {
-    pthread_setname_np(pthread_self(), "threespace");  // per-thread CPU in top -H, perf, the soak
+    std::string priority, error;
+    const bool prepared = kit::prepare_reader_thread("threespace", settings_.realtime, priority, error);
+    set_reader_priority(priority);
+    if (!prepared) return lose(error);
     const std::stop_callback wake(stop, [this] { port_->interrupt(); });
     if (!sync(stop) || stop.stop_requested()) return;
-    std::string error;
     if (!start_streaming(error)) return lose(error);
     state_.set(DX_DEVICE_CONNECTING, "streaming requested from " + std::to_string(units_.size()) + " unit(s), firmware " +
                                          firmware_ + "; waiting for the first packet");

@@ -26,8 +26,9 @@ std::string describe_calibration(const Calibration& c) {
 
 }  // namespace
 
-WiimoteDevice::WiimoteDevice(std::unique_ptr<Transport> transport, std::string name, dx::kit::Host host)
-    : transport_(std::move(transport)), name_(std::move(name)), host_(host), queue_(dropped) {
+WiimoteDevice::WiimoteDevice(std::unique_ptr<Transport> transport, std::string name, dx::kit::Host host,
+                             dx::kit::Realtime realtime)
+    : transport_(std::move(transport)), name_(std::move(name)), host_(host), realtime_(realtime), queue_(dropped) {
   reader_ = std::jthread([this](std::stop_token stop) { run(stop); });
 }
 
@@ -37,6 +38,10 @@ WiimoteDevice::~WiimoteDevice() {
 }
 
 void WiimoteDevice::run(std::stop_token stop) {
+  std::string priority, refused;
+  const bool prepared = dx::kit::prepare_reader_thread("wiimote", realtime_, priority, refused);
+  set_reader_priority(priority);
+  if (!prepared) return lose(refused);
   {
     std::lock_guard lock(mutex_);
     Outputs start;

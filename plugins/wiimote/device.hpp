@@ -6,6 +6,7 @@
 #define DEIXIS_WIIMOTE_DEVICE_HPP
 
 #include <deixis/kit/device.hpp>
+#include <deixis/kit/reader_thread.hpp>
 #include <deixis/kit/sample_queue.hpp>
 
 #include <atomic>
@@ -32,7 +33,8 @@ class Transport {
 class WiimoteDevice final : public dx::kit::Device {
  public:
   // `name` says which remote in messages (the HID path). The reader thread starts here.
-  WiimoteDevice(std::unique_ptr<Transport> transport, std::string name, dx::kit::Host host = {});
+  WiimoteDevice(std::unique_ptr<Transport> transport, std::string name, dx::kit::Host host = {},
+                dx::kit::Realtime realtime = dx::kit::Realtime::kAuto);
   ~WiimoteDevice() override;
 
   dx_device_status status(std::string& reason) const override;
@@ -54,6 +56,7 @@ class WiimoteDevice final : public dx::kit::Device {
   std::unique_ptr<Transport> transport_;
   std::string name_;
   dx::kit::Host host_;
+  const dx::kit::Realtime realtime_;
   mutable std::mutex mutex_;  // the protocol, the rumble deadline and writes
   Protocol protocol_;
   uint64_t rumble_until_ns_ = 0;  // 0: no timed pulse

@@ -4,6 +4,7 @@
 #include <deixis/kit/config.hpp>
 #include <deixis/kit/device.hpp>
 #include <deixis/kit/hid_port.hpp>
+#include <deixis/kit/reader_thread.hpp>
 
 #include <filesystem>
 #include <memory>
@@ -35,30 +36,34 @@ class HidTransport final : public Transport {
 constexpr dx_config_key kKeys[] = {
     {sizeof(dx_config_key), "path", "path", "",
      "hidraw device (e.g. /dev/hidraw3); default: the first 057e:0306 or 057e:0330"},
+    dx::kit::kRealtimeKey,
 };
 
-bool parse_path(const char* config, std::string& path, std::string& error) {
+bool parse_settings(const char* config, std::string& path, dx::kit::Realtime& realtime, std::string& error) {
   dx::kit::Config parsed;
   if (!dx::kit::Config::parse(config, kKeys, parsed, error)) return false;
   path = parsed.text("path");
-  return true;
+  return dx::kit::parse_realtime(parsed, realtime, error) && dx::kit::check_realtime(realtime, error);
 }
 
 dx_result open_wiimote(const dx::kit::Host& host, const char* config, std::unique_ptr<dx::kit::Device>& out,
                        std::string& error) {
   std::string path;
-  if (!parse_path(config, path, error)) return DX_INVALID_ARGUMENT;
+  dx::kit::Realtime realtime = dx::kit::Realtime::kAuto;
+  if (!parse_settings(config, path, realtime, error)) return DX_INVALID_ARGUMENT;
   std::unique_ptr<dx::kit::HidPort> port =
       dx::kit::HidPort::open(dx::wiimote::kVendorId, dx::wiimote::kProductIds, path, error);
   if (port == nullptr) return DX_DEVICE_LOST;  // absent or busy: the host retries
   const std::string name = port->info().path;
-  out = std::make_unique<dx::wiimote::WiimoteDevice>(std::make_unique<HidTransport>(std::move(port)), name, host);
+  out = std::make_unique<dx::wiimote::WiimoteDevice>(std::make_unique<HidTransport>(std::move(port)), name, host,
+                                                         realtime);
   return DX_OK;
 }
 
 int32_t wiimote_present(const char* config) {
   std::string path, error;
-  if (!parse_path(config, path, error)) return -1;
+  dx::kit::Realtime realtime = dx::kit::Realtime::kAuto;
+  if (!parse_settings(config, path, realtime, error)) return -1;
   if (!path.empty()) return std::filesystem::exists(path) ? 1 : 0;
   return dx::kit::find_hid_devices(dx::wiimote::kVendorId, dx::wiimote::kProductIds).empty() ? 0 : 1;
 }

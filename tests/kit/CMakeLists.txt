@@ -7,7 +7,7 @@ set(kit_fixture_dir ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
 deixis_add_device_plugin(fixture_kit_device SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/kit_device.cpp
                          OUTPUT_DIR ${kit_fixture_dir})
 
-add_executable(kit_tests config_test.cpp sample_queue_test.cpp serial_port_test.cpp hid_port_test.cpp
+add_executable(kit_tests config_test.cpp sample_queue_test.cpp serial_port_test.cpp hid_port_test.cpp reader_thread_test.cpp
                device_api_test.cpp)
 target_link_libraries(kit_tests PRIVATE deixis_device_kit_serial deixis_device_kit_hid deixis_device
                       deixis_plugin_host deixis_core deixis_test_support GTest::gtest_main)

@@ -251,7 +251,8 @@ TEST(SlimeVrPlugin, BadConfigIsRefusedNamingTheKey) {
       {"udp_port=0", "udp_port=0: expected an integer in 1..65535"},
       {"udp_port=65536", "udp_port=65536: expected an integer in 1..65535"},
       {"udp_port=abc", "udp_port=abc: expected an integer in 1..65535"},
-      {"port=6969", "unknown config key 'port' (known: udp_port, bind, sites)"},
+      {"port=6969", "unknown config key 'port' (known: udp_port, bind, sites, realtime)"},
+      {"realtime=yes", "realtime=yes: expected one of auto|on|off"},
       {"sites=AA:BB:CC:DD:EE:01:spine", "sites item 'AA:BB:CC:DD:EE:01:spine': '/' and a sensor id must follow"},
   };
   for (const auto& [config, reason] : cases) {

@@ -3,6 +3,7 @@
 // reader threads plus the host's reads, nothing else.
 //
 //   threespace_soak [--seconds 600] [--units 5] [--rate 120] [--mode bus|ports] [--plugin FILE]
+//                   [--realtime auto|on|off]
 //
 // bus: one dongle with logical ids 0..N-1 (0xF8 framing); ports: one wired unit per pty.
 // Prints one JSON object: samples sent and received per unit, lost, measured rate, CPU % of one
@@ -11,6 +12,11 @@
 // per second per thread, and latency (a packet's last byte written -> the sample returned by
 // read) median, p99, max, split into its two hops: written -> the reader's read() returned (the
 // kernel's pty and the reader's wake-up), and that -> the host's read returned (the queue hand-off).
+// --realtime is passed to the plugin (its reader thread) and, unless off, also puts the
+// emulators (SCHED_FIFO 20: hardware is not preempted between stamping a packet and sending it)
+// and the host's read loop (SCHED_FIFO 10, an input thread) on real-time priority where allowed;
+// "realtime" in the JSON says what each got.
+#include <sched.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -23,7 +29,9 @@
 #include <map>
 #include <sstream>
 #include <chrono>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -42,6 +50,7 @@ struct Args {
   double rate = 120;
   bool bus = true;
   std::string plugin = std::string(DEIXIS_PLUGIN_DIR) + "/threespace.so";
+  std::string realtime = "auto";
 };
 
 Args parse(int argc, char** argv) {
@@ -53,8 +62,19 @@ Args parse(int argc, char** argv) {
     if (key == "--rate") a.rate = std::stod(argv[i + 1]);
     if (key == "--mode") a.bus = std::string(argv[i + 1]) != "ports";
     if (key == "--plugin") a.plugin = argv[i + 1];
+    if (key == "--realtime") a.realtime = argv[i + 1];
   }
   return a;
+}
+
+// SCHED_FIFO for the calling thread (and the threads it creates after) unless --realtime off;
+// what it got, for the JSON.
+std::string request_realtime(const Args& a, int priority) {
+  if (a.realtime == "off") return "normal (realtime=off)";
+  sched_param param{};
+  param.sched_priority = priority;
+  if (::sched_setscheduler(0, SCHED_FIFO, &param) == 0) return "SCHED_FIFO " + std::to_string(priority);
+  return std::string("normal (SCHED_FIFO refused: ") + std::strerror(errno) + ")";
 }
 
 std::string link(int i) { return "/tmp/deixis_threespace_soak_" + std::to_string(::getpid()) + "_" + std::to_string(i); }
@@ -62,6 +82,7 @@ std::string link(int i) { return "/tmp/deixis_threespace_soak_" + std::to_string
 // Child: the emulators. Streams until a byte arrives on `control`, then goes silent and writes
 // the valid packets sent per unit to `report`.
 [[noreturn]] void run_emulators(const Args& a, const std::vector<std::string>& links, int control, int report) {
+  const std::string emulator_priority = request_realtime(a, 20);  // before the emulators' threads
   std::vector<std::unique_ptr<ThreeSpaceEmulator>> emulators;
   if (a.bus) {
     std::vector<uint8_t> ids;
@@ -80,7 +101,7 @@ std::string link(int i) { return "/tmp/deixis_threespace_soak_" + std::to_string
     const size_t n = a.bus ? static_cast<size_t>(a.units) : 1;
     for (size_t u = 0; u < n; ++u) text += std::to_string(e->sent(u)) + " ";
   }
-  text += "\n";
+  text += emulator_priority + "\n";
   (void)!::write(report, text.data(), text.size());
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the parent drains before hang-up
   _exit(0);
@@ -229,7 +250,8 @@ int main(int argc, char** argv) {
   std::string ids;
   for (int i = 0; i < a.units; ++i) ids += (i ? "," : "") + std::to_string(i);
   for (const std::string& l : links) {
-    const std::string config = "port=" + l + " rate=" + std::to_string(a.rate) + (a.bus ? " ids=" + ids : "");
+    const std::string config =
+        "port=" + l + " rate=" + std::to_string(a.rate) + (a.bus ? " ids=" + ids : "") + " realtime=" + a.realtime;
     auto device = host.open_device("threespace", config);
     if (!device) {
       std::fprintf(stderr, "threespace_soak: %s\n", device.error().message.c_str());
@@ -237,6 +259,7 @@ int main(int argc, char** argv) {
     }
     devices.push_back(std::move(*device));
   }
+  const std::string host_priority = request_realtime(a, 10);
   const int per_device = a.bus ? a.units : 1;
   Totals warmup{std::vector<uint64_t>(a.units), std::vector<uint64_t>(a.units), std::vector<uint64_t>(a.units), {}, {}, {}, 0};
   read_until(devices, per_device, std::chrono::steady_clock::now() + std::chrono::seconds(1), warmup, false);
@@ -299,6 +322,10 @@ int main(int argc, char** argv) {
               "\"threads\": %s, \"emulator_cpu_percent\": %.3f, ",
               (unsigned long long)lost_total, (unsigned long long)errors, 100.0 * cpu / wall, driver_percent, threads.c_str(),
               100.0 * emulator_cpu / emulator_wall);
+  const std::string emulator_priority = cursor + (*cursor == ' ' ? 1 : 0);
+  std::printf("\"realtime\": {\"reader\": \"%s\", \"host\": \"%s\", \"emulator\": \"%s\"}, ",
+              devices.front().command("priority").reply.c_str(), host_priority.c_str(),
+              emulator_priority.substr(0, emulator_priority.find('\n')).c_str());
   std::printf("\"latency_us\": %s, \"written_to_reader_us\": %s, \"reader_to_host_us\": %s}\n",
               distribution_json(t.latency_us).c_str(), distribution_json(t.to_reader_us).c_str(),
               distribution_json(t.to_host_us).c_str());

@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include <deixis/kit/reader_thread.hpp>
+
 #include "support/isolated_host.hpp"
 #include "deixis/device/device_manager.hpp"
 #include "deixis/plugin/plugin_host.hpp"
@@ -306,6 +308,38 @@ TEST(ThreeSpace, ConfigErrorsNameTheKey) {
   EXPECT_TRUE(!bad_ids && config_error && contains(bad_ids.error().message, "'20'")) << bad_ids.error().message;
   auto sites = h.host.open_device("threespace", "port=/dev/null ids=0,1 sites=head", &config_error);
   EXPECT_TRUE(!sites && config_error && contains(sites.error().message, "1 names for 2 units")) << sites.error().message;
+  auto realtime = h.host.open_device("threespace", "port=/dev/null realtime=fast", &config_error);
+  EXPECT_TRUE(!realtime && config_error && contains(realtime.error().message, "realtime=fast")) << realtime.error().message;
+}
+
+// The reader thread's scheduling (kit/reader_thread.hpp), as the "priority" command reports it
+// once the thread runs.
+std::string reader_priority(dx::Device& device) {
+  std::string reply;
+  ThreeSpaceEmulator::wait_until([&] { return (reply = device.command("priority").reply) != "no reader thread"; }, 5000);
+  return reply;
+}
+
+TEST(ThreeSpace, TheReaderThreadRunsRealtimeUnlessTurnedOff) {
+  DEIXIS_REQUIRE_PLUGIN("threespace");
+  ThreeSpaceEmulator emulator({link_path("rt")});
+  Host h;
+  {
+    auto device = h.host.open_device("threespace", "port=" + emulator.port() + " realtime=off");
+    ASSERT_TRUE(device) << device.error().message;
+    EXPECT_EQ(reader_priority(*device), "normal (realtime=off)");
+  }
+  std::string refused;
+  const bool granted = dx::kit::check_realtime(dx::kit::Realtime::kOn, refused);
+  auto device = h.host.open_device("threespace", "port=" + emulator.port() + " realtime=on");
+  if (granted) {
+    ASSERT_TRUE(device) << device.error().message;
+    EXPECT_EQ(reader_priority(*device), "SCHED_FIFO 10");
+    EXPECT_GE(read_samples(*device, 30, 5000).size(), 30u);  // and it streams
+  } else {
+    ASSERT_FALSE(device);
+    EXPECT_TRUE(contains(device.error().message, "realtime=on")) << device.error().message;
+  }
 }
 
 TEST(ThreeSpace, AMissingPortIsRetryableAndNotPresent) {

@@ -34,7 +34,7 @@ struct Host {
   }
 };
 
-TEST(WiimotePlugin, DescribesItsOneConfigKey) {
+TEST(WiimotePlugin, DescribesItsConfigKeys) {
   DEIXIS_REQUIRE_PLUGIN("wiimote");
   Host h;
   const std::vector<dx::PluginRecord> plugins = h.host.plugins();
@@ -43,11 +43,14 @@ TEST(WiimotePlugin, DescribesItsOneConfigKey) {
     if (r.name == "wiimote") record = &r;
   }
   ASSERT_NE(record, nullptr);
-  ASSERT_EQ(record->config_keys.size(), 1u);
+  ASSERT_EQ(record->config_keys.size(), 2u);
   EXPECT_EQ(record->config_keys[0].name, "path");
   EXPECT_EQ(record->config_keys[0].type, "path");
   EXPECT_EQ(record->config_keys[0].default_value, "");
   EXPECT_FALSE(record->config_keys[0].description.empty());
+  EXPECT_EQ(record->config_keys[1].name, "realtime");  // the kit's, docs/devices.md "Reader threads"
+  EXPECT_EQ(record->config_keys[1].type, "auto|on|off");
+  EXPECT_EQ(record->config_keys[1].default_value, "auto");
 }
 
 TEST(WiimotePlugin, UnknownConfigKeyIsRefusedNamingIt) {

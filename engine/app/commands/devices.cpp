@@ -103,7 +103,8 @@ Json probe_json(const DeviceSnapshot& s) {
           {"driver_errors", s.driver_errors},
           {"driver_dropped", s.driver_dropped},
           {"reopens", s.reopens},
-          {"last_error", s.last_error}};
+          {"last_error", s.last_error},
+          {"reader_priority", s.driver_priority}};
 }
 
 void print_probe_text(const DeviceSnapshot& s) {
@@ -115,6 +116,7 @@ void print_probe_text(const DeviceSnapshot& s) {
               static_cast<unsigned long long>(s.errors + s.driver_errors),
               static_cast<unsigned long long>(s.driver_errors), static_cast<unsigned long long>(s.reopens));
   if (!s.last_error.empty()) std::printf("last error: %s\n", s.last_error.c_str());
+  if (!s.driver_priority.empty()) std::printf("reader thread: %s\n", s.driver_priority.c_str());
 }
 
 // Polls at about 200 Hz on the monotonic clock; progress on stderr only for a person watching.
@@ -170,7 +172,7 @@ void setup_devices(CLI::App& root, AppContext& context) {
   probe->add_option("--seconds", options->seconds, "How long to stream")->capture_default_str()->check(CLI::Range(0.0, 3600.0));
   probe->add_flag("--json", options->probe_json,
                   "Print JSON: {device, status, reason, channels: [{name, type, rate_hz}], samples, rate_hz, dropped, errors, "
-                  "driver_errors, driver_dropped, reopens, last_error}");
+                  "driver_errors, driver_dropped, reopens, last_error, reader_priority}");
   probe->callback([options, &context] { context.exit_code = run_probe(*options, context); });
   command->callback([options, &context, probe] {
     if (!probe->parsed()) context.exit_code = run_list(*options, context);

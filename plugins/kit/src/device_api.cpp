@@ -116,6 +116,8 @@ dx_result api_command(dx_device handle, const char* name, const char* args, char
     dx_result r = DX_OK;
     if (std::strcmp(name, "stats") == 0) {
       text = "errors=" + std::to_string(device->errors.load()) + " dropped=" + std::to_string(device->dropped.load());
+    } else if (std::strcmp(name, "priority") == 0) {
+      text = device->reader_priority();
     } else {
       r = device->command(name, args != nullptr ? args : "", text);
     }
@@ -177,6 +179,16 @@ dx_device_status DeviceState::status() const {
 dx_result Device::command(const std::string& name, const std::string&, std::string& reply) {
   reply = "command '" + name + "' not supported";
   return DX_NOT_SUPPORTED;
+}
+
+void Device::set_reader_priority(std::string text) {
+  std::lock_guard lock(priority_mutex_);
+  reader_priority_ = std::move(text);
+}
+
+std::string Device::reader_priority() const {
+  std::lock_guard lock(priority_mutex_);
+  return reader_priority_;
 }
 
 const dx_device_api* device_api() { return &kApi; }

@@ -10,7 +10,8 @@
 // The kit's dx_device_api checks every pointer and struct size the host passes, copies strings
 // into the host's buffers (truncated, NUL-terminated), catches every exception (never across the
 // ABI) and answers the "stats" command for every driver: "errors=N dropped=M" from the counters
-// below, which `deixis devices probe` adds to what it reports.
+// below, which `deixis devices probe` adds to what it reports, and the "priority" command: the
+// scheduling its reader thread got (reader_thread.hpp).
 #ifndef DEIXIS_KIT_DEVICE_HPP
 #define DEIXIS_KIT_DEVICE_HPP
 
@@ -65,6 +66,14 @@ class Device {
   // because the host read too slowly. Drivers count; the kit reports them through "stats".
   std::atomic<uint64_t> errors{0};
   std::atomic<uint64_t> dropped{0};
+
+  // What prepare_reader_thread gave the reader, set by the reader thread; "priority" answers it.
+  void set_reader_priority(std::string text);
+  std::string reader_priority() const;
+
+ private:
+  mutable std::mutex priority_mutex_;
+  std::string reader_priority_ = "no reader thread";
 };
 
 // open(): DX_INVALID_ARGUMENT for a wrong config (the host does not retry), DX_DEVICE_LOST or
