@@ -111,12 +111,18 @@ Result<std::vector<Motion>> invoke_retarget(const PluginHost& host, std::string_
   return out;
 }
 
-// FNV-1a over what retargeting reads of a cluster.
+// FNV-1a, eight bytes a step, over what retargeting reads of a cluster.
 uint64_t content_hash(const GestureCluster& cluster) {
   uint64_t h = 1469598103934665603ull;
   auto mix = [&h](const void* data, size_t size) {
     const auto* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 1099511628211ull;
+    size_t i = 0;
+    for (; i + 8 <= size; i += 8) {
+      uint64_t word = 0;
+      std::memcpy(&word, p + i, 8);
+      h = (h ^ word) * 1099511628211ull;
+    }
+    for (; i < size; ++i) h = (h ^ p[i]) * 1099511628211ull;
   };
   for (const std::string& name : cluster.skeleton.joint_names) mix(name.data(), name.size());
   mix(cluster.skeleton.rest_local.data(), cluster.skeleton.rest_local.size() * sizeof(Transform));

@@ -71,8 +71,9 @@ std::string other_body_vrm1(const std::string& file = "other_body_vrm1.gltf") {
   Skeleton s = trainer().skeleton;
   test::reproportion(s, 1.2f);
   test::a_pose(s);
+  const Skeleton reshaped = s;
   test::rotate_joint_frames(s);
-  const Model meshes = test::with_meshes(trainer(), s);
+  const Model meshes = test::with_meshes(trainer(), reshaped, s);
   const auto roles = test::anonymise(s);
   return test::write_character(scratch(file), s, &meshes, [&](nlohmann::json& doc) { test::add_vrm1(doc, roles); });
 }

@@ -90,17 +90,31 @@ inline void face_minus_z(Skeleton& s) {
     if (s.parents[j] < 0) turn_rest(s, int(j), half_turn);
 }
 
-// The trainer's meshes bound to `skeleton` (same joints): each inverse bind moved so the mesh
-// follows the new rest bones.
-inline Model with_meshes(const Model& trainer, const Skeleton& skeleton) {
+// The trainer's meshes bound to `skeleton` (same joints): each skinned vertex is moved by the
+// bones of `reshaped` (the new rest in the trainer's joint frames: skinning with the old inverse
+// binds), then bound to `skeleton` (the same rest with its own joint frames), so at rest the
+// mesh shows the new body (A-pose arms, long legs) and follows its bones from there.
+inline Model with_meshes(const Model& trainer, const Skeleton& reshaped, const Skeleton& skeleton) {
   Model model = trainer;
-  const auto old_rest = rest_model(trainer.skeleton);
+  const auto moved = rest_model(reshaped);
   const auto new_rest = rest_model(skeleton);
-  for (Skin& skin : model.skins)
-    for (size_t k = 0; k < skin.joints.size(); ++k) {
-      const size_t j = size_t(skin.joints[k]);
-      skin.inverse_bind[k] = glm::inverse(new_rest[j]) * old_rest[j] * skin.inverse_bind[k];
+  for (const MeshInstance& instance : trainer.instances) {
+    if (instance.skin < 0 || instance.mesh < 0) continue;
+    const Skin& old_skin = trainer.skins[size_t(instance.skin)];
+    for (Primitive& p : model.meshes[size_t(instance.mesh)].primitives) {
+      for (size_t v = 0; v < p.positions.size() && v < p.joints.size(); ++v) {
+        glm::mat4 blend(0.0f);
+        for (int i = 0; i < 4; ++i) {
+          const size_t k = p.joints[v][i];
+          blend += p.weights[v][i] * (moved[size_t(old_skin.joints[k])] * old_skin.inverse_bind[k]);
+        }
+        p.positions[v] = glm::vec3(blend * glm::vec4(p.positions[v], 1.0f));
+        if (v < p.normals.size()) p.normals[v] = glm::normalize(glm::mat3(blend) * p.normals[v]);
+      }
     }
+  }
+  for (Skin& skin : model.skins)
+    for (size_t k = 0; k < skin.joints.size(); ++k) skin.inverse_bind[k] = glm::inverse(new_rest[size_t(skin.joints[k])]);
   model.skeleton = skeleton;
   return model;
 }
