@@ -360,9 +360,14 @@ void EditorFeature::Impl::draw() {
   runtime::CameraView* camera = camera_view();
   if (!camera) return;
   const ViewProjection view = ViewProjection::of(camera->camera, {io.DisplaySize.x, io.DisplaySize.y});
-  view_input(view);
+  if (!editing) {  // the handles and the view's mouse are off; a drag in progress ends
+    drag.reset();
+    press_button = -1;
+    hovered = Handle::None;
+  }
+  if (editing) view_input(view);
   const ViewProjection after = ViewProjection::of(camera->camera, {io.DisplaySize.x, io.DisplaySize.y});
-  draw_handles(after);
+  if (editing) draw_handles(after);
   keys();
   panel();
   prompt();

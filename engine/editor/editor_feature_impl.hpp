@@ -92,6 +92,7 @@ struct EditorFeature::Impl {
   glm::vec2 press_pos{0.0f}, last_pos{0.0f};
   uint64_t next_key = 1, field_key_ = 0;
   SnapSteps snap;
+  bool editing = true;  // the Edit toggle: off, the view's mouse is the runtime's again (orbit, click to point)
 
   PlaceMode place = PlaceMode::None;
   int shape_choice = 0;

@@ -47,6 +47,9 @@ void EditorFeature::Impl::file_section() {
     ImGui::SetTooltip("Redo %s (Ctrl+Y)", r->label.c_str());
   ImGui::SameLine();
   ImGui::Checkbox("Snap", &snap.enabled);
+  ImGui::SameLine();
+  ImGui::Checkbox("Edit", &editing);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Handles in the view; off: the view orbits and a click points, as without --edit");
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Move %.2f m, turn %.0f deg, scale %.1f", snap.move_m, snap.rotate_deg, snap.scale);
   ImGui::SetNextItemWidth(-90.0f);
   ImGui::InputTextWithHint("##save_as", "path/to/copy.json", save_as_buffer, sizeof(save_as_buffer));
