@@ -8,6 +8,7 @@
 
 #include "deixis/anim/fk.hpp"
 #include "deixis/runtime/components.hpp"
+#include "deixis/runtime/ui_trace.hpp"
 
 namespace dx::app {
 namespace {
@@ -31,6 +32,11 @@ constexpr KeyCommand kKeys[] = {
     {263 /* Left */, Command::PreviousExample, "Left"}, {262 /* Right */, Command::NextExample, "Right"},
 };
 
+// "key_A", "key_=" for printable keys (GLFW's codes are their ASCII), "key_268" for the others.
+std::string key_state_name(int key) {
+  return key > 32 && key < 127 ? fmt::format("key_{}", char(key)) : fmt::format("key_{}", key);
+}
+
 const glm::vec4 kExampleColor{0.3f, 0.9f, 1.0f, 1.0f};
 const glm::vec4 kSelectedColor{1.0f, 0.4f, 0.9f, 1.0f};
 const glm::vec4 kCandidateColor{1.0f, 0.9f, 0.1f, 1.0f};
@@ -38,13 +44,13 @@ const glm::vec4 kSphereColor{0.45f, 0.45f, 0.5f, 1.0f};
 constexpr float kSphereRadius = 0.6f;  // a typical arm length in metres: marker sizes scale from it
 
 // The first character driven by a calibrated vest, and its pose.
-runtime::CharacterPose* calibrated_pose(ecs::World& world, const Skeleton** skeleton) {
+runtime::CharacterPose* calibrated_pose(ecs::World& world, const runtime::Character** character) {
   runtime::CharacterPose* found = nullptr;
   world.each<runtime::Character, runtime::CharacterPose, runtime::DeviceDrive>(
       [&](runtime::Character& c, runtime::CharacterPose& pose, runtime::DeviceDrive& drive) {
         if (found || drive.state != runtime::DeviceDrive::State::Calibrated) return;
         found = &pose;
-        *skeleton = c.skeleton;
+        *character = &c;
       });
   return found;
 }
@@ -84,6 +90,13 @@ nlohmann::ordered_json DemonstrationFeature::report_json() const {
   j["segments"] = nlohmann::ordered_json::array();
   for (const demo::SegmentRecord& r : s.records()) j["segments"].push_back(segment_json(r));
   j["feedback"] = feedback_log_;
+  if (comparison_) {
+    const glm::vec3& t = comparison_target_;
+    j["comparison"] = {{"status", comparison_->status},
+                       {"reason", comparison_->reason},
+                       {"target", {t.x, t.y, t.z}},
+                       {"playing", bool(play_start_s_) && !comparison_entity_.is_null()}};
+  }
   return j;
 }
 
@@ -123,10 +136,15 @@ void DemonstrationFeature::run_commands(ecs::World& world, const ecs::Tick& tick
   });
   for (const Command command : commands) {
     auto done = session_->command(command, tick.time);
-    if (command == Command::PlayCandidate && done) play_start_s_ = tick.time;
+    if (command == Command::PlayCandidate && done) {
+      play_start_s_ = tick.time;
+      start_comparison(world);
+    }
     if (command == Command::Discard || command == Command::Create || command == Command::Refine ||
-        command == Command::Replace)
+        command == Command::Replace) {
       play_start_s_.reset();
+      end_comparison(world);
+    }
     spdlog::info("demonstration: {}: {}", demo::to_string(command), session_->message());
   }
   send_feedback();
@@ -151,9 +169,9 @@ void DemonstrationFeature::log_feedback(const char* command, const std::string& 
 }
 
 void DemonstrationFeature::capture(ecs::World& world, const ecs::Tick& tick) {
-  const Skeleton* skeleton = nullptr;
-  runtime::CharacterPose* pose = calibrated_pose(world, &skeleton);
-  if (!pose || !skeleton) return;
+  const runtime::Character* character = nullptr;
+  runtime::CharacterPose* pose = calibrated_pose(world, &character);
+  if (!pose || !character || !character->skeleton) return;
   if (pose->source == std::string_view("device")) {
     const uint64_t newest = newest_sample_ns(world);
     if (newest > last_sample_ns_) {
@@ -166,6 +184,7 @@ void DemonstrationFeature::capture(ecs::World& world, const ecs::Tick& tick) {
   const double t = tick.time - *play_start_s_;
   if (t > candidate->motion.duration()) {
     play_start_s_.reset();
+    end_comparison(world);
     return;
   }
   Pose played = sample(candidate->motion, t);
@@ -173,12 +192,62 @@ void DemonstrationFeature::capture(ecs::World& world, const ecs::Tick& tick) {
   pose->local_rotations = std::move(played.local_rotations);
   pose->root_translation = played.root_translation;
   pose->source = "candidate";
+  play_comparison(world, t);
+}
+
+// The target: kComparisonReach from the shoulder along the candidate's stroke direction, where
+// the coverage sphere draws it (the cone of blend.inverse is seen from the shoulder too). The
+// copy stands kComparisonOffset to the character's left (+X of its model space) and points the
+// same way: at the target moved with it, as a selection of that point would make it.
+void DemonstrationFeature::start_comparison(ecs::World& world) {
+  end_comparison(world);
+  comparison_.reset();
+  const runtime::Character* character = nullptr;
+  const auto& candidate = session_->candidate();
+  if (!synthesize_ || !candidate || !calibrated_pose(world, &character) || !character->skeleton) return;
+  const glm::mat4& to_world = character->transform;
+  const glm::vec3 shoulder(to_world * glm::vec4(session_->shoulder_rest(), 1.0f));
+  comparison_target_ = shoulder + kComparisonReach * glm::normalize(glm::mat3(to_world) * candidate->stroke.direction);
+  const glm::vec3 left = glm::normalize(glm::mat3(to_world) * glm::vec3(1.0f, 0.0f, 0.0f));
+  const glm::mat4 beside = glm::translate(glm::mat4(1.0f), kComparisonOffset * left) * to_world;
+  comparison_ = synthesize_(comparison_target_ + kComparisonOffset * left,
+                            PointingCharacter{beside, character->skeleton->size()});
+  spdlog::debug("demonstration: comparison: stroke direction ({:.2f} {:.2f} {:.2f}) in model space, target ({:.2f} {:.2f} {:.2f})",
+                candidate->stroke.direction.x, candidate->stroke.direction.y, candidate->stroke.direction.z,
+                comparison_target_.x, comparison_target_.y, comparison_target_.z);
+  spdlog::info("demonstration: beside the candidate, synthesis: {}{}{}", comparison_->status,
+               comparison_->reason.empty() ? "" : ": ", comparison_->reason);
+  if (comparison_->motion.frame_count() == 0) return;
+  comparison_entity_ = world.create();
+  world.add(comparison_entity_, runtime::Name{"demonstration comparison"});
+  world.add(comparison_entity_, runtime::Character{character->model, beside, character->skeleton, nullptr});
+  world.add(comparison_entity_, runtime::CharacterPose{});
+  play_comparison(world, 0.0);
+}
+
+void DemonstrationFeature::play_comparison(ecs::World& world, double t) {
+  runtime::CharacterPose* pose = world.get<runtime::CharacterPose>(comparison_entity_);
+  if (!pose || !comparison_) return;
+  Pose posed = sample(comparison_->motion, t);  // clamped: after its end, its last frame
+  pose->local_rotations = std::move(posed.local_rotations);
+  pose->root_translation = posed.root_translation;
+  pose->source = "gesture";
+}
+
+void DemonstrationFeature::end_comparison(ecs::World& world) {
+  if (!comparison_entity_.is_null() && world.alive(comparison_entity_)) world.destroy(comparison_entity_);
+  comparison_entity_ = ecs::kNullEntity;
 }
 
 void DemonstrationFeature::handle_keys() {
   if (ImGui::GetIO().WantTextInput) return;
-  for (const KeyCommand& k : kKeys)
-    if (ImGui::IsKeyPressed(k.key, false)) queue(k.command);
+  for (const KeyCommand& k : kKeys) {
+    if (runtime::ui_trace::enabled())  // what ImGui sees, so a window test knows a release arrived
+      runtime::ui_trace::state(key_state_name(k.key).c_str(), ImGui::IsKeyDown(k.key) ? "down" : "up");
+    if (!ImGui::IsKeyPressed(k.key, false)) continue;
+    queue(k.command);
+    runtime::ui_trace::event(fmt::format("demonstration {} key", demo::to_string(k.command)));
+  }
 }
 
 // The segmentation parameters, edited in place; a change is stored in the cluster's settings.
@@ -213,6 +282,9 @@ void DemonstrationFeature::draw_panel() {
     return;
   }
   const demo::DemonstrationSession& s = *session_;
+  runtime::ui_trace::state("demonstration", demo::to_string(s.state()));
+  runtime::ui_trace::state("demonstration_examples", std::to_string(s.example_count()).c_str());
+  runtime::ui_trace::state("demonstration_playing", play_start_s_ ? "candidate" : "no");
   ImGui::Text("state: %s   cluster: %s (%zu examples)", demo::to_string(s.state()), s.cluster().c_str(),
               s.example_count());
   ImGui::TextWrapped("%s", s.message().c_str());
@@ -223,6 +295,9 @@ void DemonstrationFeature::draw_panel() {
     if (auto a = s.candidate_alignment())
       ImGui::Text("alignment: stroke shift %+.2f s, warp ratio %.2f", a->stroke_shift_s, a->warp_ratio);
   }
+  if (comparison_)
+    ImGui::TextWrapped("beside it (B, on its left): synthesis towards its stroke direction: %s%s%s",
+                       comparison_->status.c_str(), comparison_->reason.empty() ? "" : ": ", comparison_->reason.c_str());
   const std::string selected = s.selected_example_name();
   ImGui::Text("selected example: %s", selected.empty() ? "(none)" : selected.c_str());
   struct PanelButton {

@@ -222,5 +222,30 @@ TEST_F(DemonstrateCli, RunDemonstrateCreatesAnExampleAndReportsIt) {
   EXPECT_EQ(examples_of(db_).size(), 25u);
 }
 
+// B plays the candidate on the character and, beside it, the synthesis towards the candidate's
+// stroke direction. Plus first stores loop 0's candidate, so the cluster covers the direction
+// of loop 1's (the same clip) and its synthesis is ok; the run ends while both still play.
+TEST_F(DemonstrateCli, RunDemonstratePlaysTheCandidateBesideItsSynthesis) {
+  fs::copy_file(kDefaultDb, db_);
+  const fs::path report = kDir / "run_comparison_report.json";
+  const std::string buttons = at(0.8, "a") + "," + at(mid_loop(1), "plus") + "," + at(mid_loop(2), "b");
+  const int frames = int((mid_loop(2) + 0.6) * 10);  // 10 frames per second of stream time
+  const auto r = run_deixis("run --demonstrate --offscreen --clock virtual --input-hz 120 --frames " +
+                            std::to_string(frames) + " --frames-dir - --size 320x240 --calibrate-at 0.5 --db " + q(db_) +
+                            " " + vest_device(buttons) + " --report " + q(report), true);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_TRUE(j.is_object() && j.contains("demonstration")) << r.output;
+  const auto& d = j["demonstration"];
+  ASSERT_TRUE(d.contains("comparison")) << "B made no comparison\n" << d.dump(2) << r.output;
+  EXPECT_EQ(d["comparison"]["status"], "ok") << d.dump(2);
+  EXPECT_TRUE(d["comparison"]["playing"].get<bool>()) << d.dump(2);
+  // The target lies on the candidate's finger ray: to the trainer's right (-X in the world, the
+  // trainer faces +Z), as the demonstrated clip points.
+  EXPECT_LT(d["comparison"]["target"][0].get<double>(), -0.5) << d.dump(2);
+  EXPECT_EQ(d["examples"], 25) << "Plus stored one example, B changes nothing";
+}
+
 }  // namespace
 }  // namespace dx

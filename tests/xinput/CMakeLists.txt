@@ -1,6 +1,6 @@
 # Real X input events in a real window (docs/CONTRIBUTING.md, "Window tests"): `deixis run` under
 # a private Xvfb, driven by xdotool. Skipped, saying why, without Xvfb, xdotool or sim_device.
-add_executable(xinput_tests record_calibrate_test.cpp x_session.cpp)
+add_executable(xinput_tests record_calibrate_test.cpp demonstration_keys_test.cpp x_session.cpp)
 target_link_libraries(xinput_tests PRIVATE deixis_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
 add_dependencies(xinput_tests deixis_shaders)
 foreach(target deixis sim_device)

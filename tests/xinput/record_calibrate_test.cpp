@@ -83,22 +83,10 @@ class WindowInput : public ::testing::Test {
     (void)input_->focus(window_);
   }
 
-  // Holds `key` (an X keysym, lower case) down until the UI logs `event`, releases it, and waits
-  // until ImGui has seen the release. ImGui 1.86 samples key state once a frame: a release and
-  // the next press between two frames would look like one long press and be missed.
+  // `key` (a lower-case letter's X keysym) until the UI logs `event` (x_session.hpp).
   bool press(const std::string& key, const std::string& event) {
     const std::string state = "key_" + std::string(1, char(std::toupper(static_cast<unsigned char>(key[0]))));
-    const size_t before = trace_->count("event " + event);
-    if (!input_->key_down(key)) return false;
-    const bool seen = wait_until([&] { return trace_->count("event " + event) > before; }, kTimeout);
-    // A release that reaches the window between two frames can be lost to ImGui's per-frame
-    // sampling; sending it again is harmless (the key is up either way).
-    bool released = false;
-    for (int attempt = 0; attempt < 3 && !released; ++attempt) {
-      input_->key_up(key);
-      released = wait_until([&] { return trace_->state(state) == "up"; }, kTimeout / 3);
-    }
-    return seen && released;
+    return press_key(*input_, *trace_, key, state, event, kTimeout);
   }
 
   // Clicks the centre of widget `name`'s latest rectangle and waits until the UI logs `event`.

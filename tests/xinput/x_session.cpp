@@ -49,6 +49,19 @@ bool have_program(const std::string& program) {
   return run_command("command -v " + shell_quote(program) + " >/dev/null").exit_code == 0;
 }
 
+bool press_key(XInput& input, const UiTrace& trace, const std::string& key, const std::string& key_state,
+               const std::string& event, Seconds timeout) {
+  const size_t before = trace.count("event " + event);
+  if (!input.key_down(key)) return false;
+  const bool seen = wait_until([&] { return trace.count("event " + event) > before; }, timeout);
+  bool released = false;
+  for (int attempt = 0; attempt < 3 && !released; ++attempt) {
+    input.key_up(key);
+    released = wait_until([&] { return trace.state(key_state) == "up"; }, timeout / 3);
+  }
+  return seen && released;
+}
+
 ChildProcess::ChildProcess(const std::string& command, const std::filesystem::path& log,
                            const std::vector<std::string>& environment)
     : log_(log) {

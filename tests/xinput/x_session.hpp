@@ -101,4 +101,12 @@ class UiTrace {
 // True when `program` is on the PATH.
 bool have_program(const std::string& program);
 
+// Holds `key` (an X keysym) down until the UI trace counts one more "event EVENT", releases it,
+// and waits until the trace's state `key_state` (what ImGui sees of that key) is "up" again.
+// ImGui 1.86 samples key state once a frame: a release and the next press between two frames
+// would look like one long press and be missed. A release lost to that sampling is sent again
+// (up to 3 times; the key is up either way).
+bool press_key(XInput& input, const UiTrace& trace, const std::string& key, const std::string& key_state,
+               const std::string& event, Seconds timeout);
+
 }  // namespace dx::test

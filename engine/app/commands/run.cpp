@@ -242,6 +242,9 @@ struct RunJob {
       if (scene && !scene->characters.empty()) demonstration.draw_debug(scene->debug, scene->characters.front().transform);
     });
     if (!pointing) return;
+    demonstration.compare_with([pointing](const glm::vec3& target_world, const PointingCharacter& character) {
+      return pointing->session().synthesize(target_world, character);
+    });
     demonstration.on_changed([pointing, &world] {
       pointing->reload();
       runtime::Selection* selection = world.resource<runtime::Selection>();
