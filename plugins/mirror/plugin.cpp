@@ -88,16 +88,10 @@ struct MotionMirror {
   static dx_result run(void*, const Args& args, Results& result, std::string& error) { return mirror_run(args, result, &error); }
 };
 
-dx_result mirror_init(const dx_host_info* info, void** out_state, char* error, size_t error_capacity) {
-  dx::plugin::Host host;
-  if (dx_result r = host.connect(info, error, error_capacity); r != DX_OK) return r;
-  if (out_state) *out_state = nullptr;
-  return host.add<MotionMirror>(nullptr, error, error_capacity);
-}
-
 }  // namespace
 
 extern "C" DX_PLUGIN_EXPORT dx_result dx_plugin_negotiate(const dx_negotiate_request* request,
                                                           dx_plugin_info* out_info) {
-  return dx::plugin::negotiate(request, out_info, {DX_PLUGIN_KIND_ANIMATION, "mirror", "1.0.0", mirror_init, nullptr});
+  return dx::plugin::negotiate(request, out_info, {DX_PLUGIN_KIND_ANIMATION, "mirror", "1.0.0",
+                                                   dx::plugin::init_stateless<MotionMirror>, nullptr});
 }

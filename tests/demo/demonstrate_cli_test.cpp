@@ -199,22 +199,28 @@ TEST_F(DemonstrateCli, BadUsageAndFailuresHaveExitCodes) {
 namespace dx {
 namespace {
 
+// `deixis run --demonstrate` offscreen on a copy of the shipped database, the simulated vest
+// pressing `buttons`, until `until_s` of stream time (10 frames a second): the report's
+// "demonstration" object, or null after a failed expectation.
+nlohmann::json run_demonstration(const fs::path& db, const std::string& buttons, double until_s, const fs::path& report) {
+  fs::copy_file(kDefaultDb, db);
+  const auto r = run_deixis("run --demonstrate --offscreen --clock virtual --input-hz 120 --frames " +
+                            std::to_string(int(until_s * 10)) + " --frames-dir - --size 320x240 --calibrate-at 0.5 --db " +
+                            q(db) + " " + vest_device(buttons) + " --report " + q(report), true);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  EXPECT_TRUE(j.is_object() && j.contains("demonstration")) << r.output;
+  return j.is_object() && j.contains("demonstration") ? j["demonstration"] : nlohmann::json();
+}
+
 // The same session inside `deixis run --demonstrate` (offscreen, virtual time): the remote's
 // A and Plus create an example in the database the pointing feature reads, and the run report
 // carries the demonstration's state and segments.
 TEST_F(DemonstrateCli, RunDemonstrateCreatesAnExampleAndReportsIt) {
-  fs::copy_file(kDefaultDb, db_);
-  const fs::path report = kDir / "run_report.json";
-  const std::string buttons = at(0.8, "a") + "," + at(mid_loop(1), "plus");
-  const int frames = int((mid_loop(1) + 1.5) * 10);  // 10 frames per second of stream time
-  const auto r = run_deixis("run --demonstrate --offscreen --clock virtual --input-hz 120 --frames " +
-                            std::to_string(frames) + " --frames-dir - --size 320x240 --calibrate-at 0.5 --db " + q(db_) +
-                            " " + vest_device(buttons) + " --report " + q(report), true);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  std::ifstream in(report);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  ASSERT_TRUE(j.is_object() && j.contains("demonstration")) << r.output;
-  const auto& d = j["demonstration"];
+  const nlohmann::json d = run_demonstration(db_, at(0.8, "a") + "," + at(mid_loop(1), "plus"), mid_loop(1) + 1.5,
+                                             kDir / "run_report.json");
+  ASSERT_FALSE(d.is_null());
   EXPECT_EQ(d["examples"], 25) << d.dump(2);
   bool created = false;
   for (const auto& s : d["segments"]) created |= s["action"] == "create";
@@ -226,19 +232,10 @@ TEST_F(DemonstrateCli, RunDemonstrateCreatesAnExampleAndReportsIt) {
 // stroke direction. Plus first stores loop 0's candidate, so the cluster covers the direction
 // of loop 1's (the same clip) and its synthesis is ok; the run ends while both still play.
 TEST_F(DemonstrateCli, RunDemonstratePlaysTheCandidateBesideItsSynthesis) {
-  fs::copy_file(kDefaultDb, db_);
-  const fs::path report = kDir / "run_comparison_report.json";
   const std::string buttons = at(0.8, "a") + "," + at(mid_loop(1), "plus") + "," + at(mid_loop(2), "b");
-  const int frames = int((mid_loop(2) + 0.6) * 10);  // 10 frames per second of stream time
-  const auto r = run_deixis("run --demonstrate --offscreen --clock virtual --input-hz 120 --frames " +
-                            std::to_string(frames) + " --frames-dir - --size 320x240 --calibrate-at 0.5 --db " + q(db_) +
-                            " " + vest_device(buttons) + " --report " + q(report), true);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  std::ifstream in(report);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  ASSERT_TRUE(j.is_object() && j.contains("demonstration")) << r.output;
-  const auto& d = j["demonstration"];
-  ASSERT_TRUE(d.contains("comparison")) << "B made no comparison\n" << d.dump(2) << r.output;
+  const nlohmann::json d = run_demonstration(db_, buttons, mid_loop(2) + 0.6, kDir / "run_comparison_report.json");
+  ASSERT_FALSE(d.is_null());
+  ASSERT_TRUE(d.contains("comparison")) << "B made no comparison\n" << d.dump(2);
   EXPECT_EQ(d["comparison"]["status"], "ok") << d.dump(2);
   EXPECT_TRUE(d["comparison"]["playing"].get<bool>()) << d.dump(2);
   // The target lies on the candidate's finger ray: to the trainer's right (-X in the world, the

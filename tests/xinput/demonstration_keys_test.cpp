@@ -88,11 +88,8 @@ class DemonstrationWindow : public ::testing::Test {
   std::string context() const { return "trace:\n" + trace_->text() + "deixis:\n" + deixis_->log_text(); }
 
   void quit() {
-    ASSERT_TRUE(input_->key_down("Escape")) << input_->output();
-    const std::optional<int> status = deixis_->wait_exit(kTimeout);
-    input_->key_up("Escape");
-    ASSERT_TRUE(status.has_value()) << "Escape did not end the run\n" << deixis_->log_text();
-    ASSERT_EQ(*status, 0) << deixis_->log_text();
+    const std::string failed = end_with_escape(*input_, *deixis_, kTimeout);
+    ASSERT_TRUE(failed.empty()) << failed;
   }
 
   fs::path dir_;

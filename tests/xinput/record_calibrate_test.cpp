@@ -103,11 +103,8 @@ class WindowInput : public ::testing::Test {
 
   // Escape closes the window; the run writes its report and exits 0.
   void quit() {
-    ASSERT_TRUE(input_->key_down("Escape")) << input_->output();
-    const std::optional<int> status = deixis_->wait_exit(kTimeout);
-    input_->key_up("Escape");
-    ASSERT_TRUE(status.has_value()) << "Escape did not end the run\n" << deixis_->log_text();
-    ASSERT_EQ(*status, 0) << deixis_->log_text();
+    const std::string failed = end_with_escape(*input_, *deixis_, kTimeout);
+    ASSERT_TRUE(failed.empty()) << failed;
   }
 
   // After the first R or Record: one recording appears and keeps growing while devices stream.

@@ -49,6 +49,15 @@ bool have_program(const std::string& program) {
   return run_command("command -v " + shell_quote(program) + " >/dev/null").exit_code == 0;
 }
 
+std::string end_with_escape(XInput& input, ChildProcess& run, Seconds timeout) {
+  if (!input.key_down("Escape")) return "xdotool: " + input.output();
+  const std::optional<int> status = run.wait_exit(timeout);
+  input.key_up("Escape");
+  if (!status) return "Escape did not end the run\n" + run.log_text();
+  if (*status != 0) return "the run exited " + std::to_string(*status) + "\n" + run.log_text();
+  return "";
+}
+
 bool press_key(XInput& input, const UiTrace& trace, const std::string& key, const std::string& key_state,
                const std::string& event, Seconds timeout) {
   const size_t before = trace.count("event " + event);

@@ -109,4 +109,8 @@ bool have_program(const std::string& program);
 bool press_key(XInput& input, const UiTrace& trace, const std::string& key, const std::string& key_state,
                const std::string& event, Seconds timeout);
 
+// Escape closes the window: "" when the run then exited 0 within `timeout`, else what happened
+// (with the run's log).
+std::string end_with_escape(XInput& input, ChildProcess& run, Seconds timeout);
+
 }  // namespace dx::test

@@ -181,6 +181,19 @@ struct Host {
   }
 };
 
+// The init of a plugin whose operations keep no state (ik, mirror, retarget): connects to the
+// host and registers each of Ops with no user data; *out_state is null.
+//   return dx::plugin::negotiate(request, info, {kind, "ik", "1.0.0", dx::plugin::init_stateless<IkArm>, nullptr});
+template <typename... Ops>
+dx_result init_stateless(const dx_host_info* info, void** out_state, char* error, size_t capacity) {
+  Host host;
+  if (dx_result r = host.connect(info, error, capacity); r != DX_OK) return r;
+  if (out_state) *out_state = nullptr;
+  dx_result r = DX_OK;
+  ((r = r == DX_OK ? host.add<Ops>(nullptr, error, capacity) : r), ...);
+  return r;
+}
+
 }  // namespace dx::plugin
 
 #endif  // DEIXIS_PLUGIN_HELPERS_HPP
