@@ -25,20 +25,9 @@ void request_gestures(ecs::World& world, const ecs::Tick&) {
   world.add(e, request);
 }
 
-// The first character points.
-Character* first_character(ecs::World& world, CharacterPose** pose) {
-  Character* found = nullptr;
-  world.each<Character, CharacterPose>([&](Character& c, CharacterPose& p) {
-    if (found) return;
-    found = &c;
-    *pose = &p;
-  });
-  return found;
-}
-
 void play_gestures(ecs::World& world, const ecs::Tick& tick, PointingSession& session) {
   CharacterPose* pose = nullptr;
-  Character* character = first_character(world, &pose);
+  Character* character = pointing_character(world, &pose);
   const render::Scene* scene = world.resource<render::Scene>();
   std::vector<ecs::Entity> handled;
   world.each<GestureRequest>([&](ecs::Entity e, GestureRequest& request) {
@@ -58,6 +47,16 @@ void play_gestures(ecs::World& world, const ecs::Tick& tick, PointingSession& se
 }
 
 }  // namespace
+
+Character* pointing_character(ecs::World& world, CharacterPose** pose) {
+  Character* found = nullptr;
+  world.each<Character, CharacterPose>([&](Character& c, CharacterPose& p) {
+    if (found) return;
+    found = &c;
+    *pose = &p;
+  });
+  return found;
+}
 
 PointingFeature::PointingFeature(runtime::App& app, PointingOptions options)
     : session_(std::make_unique<PointingSession>(app.host(), std::move(options))) {

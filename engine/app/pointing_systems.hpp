@@ -11,7 +11,15 @@
 #include "deixis/app/pointing_session.hpp"
 #include "deixis/runtime/app.hpp"
 
+namespace dx::runtime {
+struct Character;
+struct CharacterPose;
+}  // namespace dx::runtime
+
 namespace dx::app {
+
+// The character that points (the world's first, with its pose in *pose), or null.
+runtime::Character* pointing_character(ecs::World& world, runtime::CharacterPose** pose);
 
 class PointingFeature {
  public:

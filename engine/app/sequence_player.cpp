@@ -6,6 +6,7 @@
 
 #include <imgui.h>
 
+#include "deixis/app/pointing_systems.hpp"
 #include "deixis/ops/gaze.hpp"
 #include "deixis/render/ui_panels.hpp"
 #include "deixis/runtime/components.hpp"
@@ -27,20 +28,9 @@ double gesture_time(double local_s, double stroke_s, double hold_s) {
   return local_s < stroke_s + hold_s ? stroke_s : local_s - hold_s;
 }
 
-// The first character and its pose (the one that points), or null.
-Character* first_character(ecs::World& world, CharacterPose** pose) {
-  Character* found = nullptr;
-  world.each<Character, CharacterPose>([&](Character& c, CharacterPose& p) {
-    if (found) return;
-    found = &c;
-    *pose = &p;
-  });
-  return found;
-}
-
 void set_pose(ecs::World& world, const Pose& pose) {
   CharacterPose* target = nullptr;
-  if (!first_character(world, &target)) return;
+  if (!pointing_character(world, &target)) return;
   target->local_rotations = pose.local_rotations;
   target->root_translation = pose.root_translation;
   target->source = "sequence";
@@ -151,7 +141,7 @@ Status SequencePlayer::enter_point(ecs::World& world, const SequenceStep& step, 
   if (!pointing_) return make_error("pointing is off (--no-pointing)");
   const render::Scene* scene = world.resource<render::Scene>();
   CharacterPose* pose = nullptr;
-  const Character* character = first_character(world, &pose);
+  const Character* character = pointing_character(world, &pose);
   if (!scene || !character || !character->skeleton) return make_error("the stage has no character");
   int object = -1;
   for (size_t i = 0; i < scene->objects.size(); ++i)
@@ -172,7 +162,7 @@ Status SequencePlayer::enter_point(ecs::World& world, const SequenceStep& step, 
 // camera's position goes to the plugin in the character's model space (skeleton units).
 Status SequencePlayer::enter_look(ecs::World& world, const SequenceStep& step) {
   CharacterPose* pose = nullptr;
-  const Character* character = first_character(world, &pose);
+  const Character* character = pointing_character(world, &pose);
   const render::Scene* scene = world.resource<render::Scene>();
   if (!character || !character->skeleton || !scene) return make_error("the stage has no character");
   Pose standing = Pose::rest(*character->skeleton);
