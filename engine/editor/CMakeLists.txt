@@ -4,7 +4,7 @@
 if(NOT TARGET deixis_render)
   return()  # the handles' math uses the renderer's camera and picking rays
 endif()
-add_library(deixis_editor STATIC edit_history.cpp edit_session.cpp gizmo.cpp)
+add_library(deixis_editor STATIC edit_history.cpp edit_session.cpp edit_session_sequences.cpp gizmo.cpp)
 target_link_libraries(deixis_editor PUBLIC deixis_asset deixis_render)
 # deixis_editor_ui: the thin ImGui glue inside the running app (panel, handles drawn from 3-D,
 # mouse and keys, the world kept in step with the edited scenario).

@@ -12,17 +12,20 @@ void put(std::vector<T>& items, size_t index, const std::optional<T>& old, const
   else if (old) items.erase(items.begin() + std::ptrdiff_t(index));
 }
 
+// Both replace the same element of a list (insertions and deletions never merge).
+template <class C>
+bool same_replacement(const Change& a, const Change& b) {
+  const C& x = std::get<C>(a);
+  const C& y = std::get<C>(b);
+  return x.index == y.index && x.before && x.after && y.before && y.after;
+}
+
 // Same variant alternative and the same element.
 bool same_target(const Change& a, const Change& b) {
   if (a.index() != b.index()) return false;
-  if (const auto* o = std::get_if<ObjectChange>(&a)) {
-    const auto& p = std::get<ObjectChange>(b);
-    return o->index == p.index && o->before && o->after && p.before && p.after;  // replacements only
-  }
-  if (const auto* c = std::get_if<CameraChange>(&a)) {
-    const auto& d = std::get<CameraChange>(b);
-    return c->index == d.index && c->before && c->after && d.before && d.after;
-  }
+  if (std::holds_alternative<ObjectChange>(a)) return same_replacement<ObjectChange>(a, b);
+  if (std::holds_alternative<CameraChange>(a)) return same_replacement<CameraChange>(a, b);
+  if (std::holds_alternative<SequenceChange>(a)) return same_replacement<SequenceChange>(a, b);
   return true;
 }
 
@@ -41,6 +44,7 @@ void apply_change(Scenario& scenario, const Change& change, bool forwards) {
         const auto& to = forwards ? c.after : c.before;
         if constexpr (std::is_same_v<C, ObjectChange>) put(scenario.objects, c.index, from, to);
         else if constexpr (std::is_same_v<C, CameraChange>) put(scenario.cameras, c.index, from, to);
+        else if constexpr (std::is_same_v<C, SequenceChange>) put(scenario.sequences, c.index, from, to);
         else if constexpr (std::is_same_v<C, CharacterChange>) scenario.character.transform = to;
         else scenario.lights = to;
       },

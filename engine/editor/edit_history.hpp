@@ -35,7 +35,13 @@ struct CameraChange {
 struct LightsChange {
   ScenarioLights before, after;
 };
-using Change = std::variant<ObjectChange, CharacterChange, CameraChange, LightsChange>;
+// A training sequence replaced (a step added, removed, moved or edited), inserted or deleted at
+// `index`: a sequence is small, so each record holds it whole.
+struct SequenceChange {
+  size_t index = 0;
+  std::optional<ScenarioSequence> before, after;
+};
+using Change = std::variant<ObjectChange, CharacterChange, CameraChange, LightsChange, SequenceChange>;
 
 struct EditRecord {
   std::string label;      // "move pump": shown beside Undo / Redo

@@ -245,13 +245,16 @@ Status EditSession::save_as(const std::string& path) {
   return {};
 }
 
-std::string EditSession::free_object_name(const std::string& base) const {
-  const std::string stem = base.empty() ? "object" : base;
-  if (!scenario_.object(stem)) return stem;
+std::string first_free_name(const std::string& stem, const std::function<bool(const std::string&)>& taken) {
+  if (!taken(stem)) return stem;
   for (int n = 2;; ++n) {
     const std::string name = stem + "_" + std::to_string(n);
-    if (!scenario_.object(name)) return name;
+    if (!taken(name)) return name;
   }
+}
+
+std::string EditSession::free_object_name(const std::string& base) const {
+  return first_free_name(base.empty() ? "object" : base, [&](const std::string& n) { return scenario_.object(n) != nullptr; });
 }
 
 }  // namespace dx::editor

@@ -4,6 +4,7 @@
 // loader's message and changes nothing) and recorded in the EditHistory for undo and redo.
 // No window: the app's panel and handles call these (engine/editor/editor_feature.cpp), and
 // tests/editor calls them directly.
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -61,6 +62,23 @@ class EditSession {
   Status save_camera(const std::string& name, const glm::vec3& position, const glm::vec3& target, float fov_deg);
   Status set_lights(const ScenarioLights& lights, uint64_t merge_key = 0);
 
+  // ---- training sequences (edit_session_sequences.cpp; docs/scenarios.md, "Sequences") ----
+  // Steps are stored as the file stores them: fields their type does not save are cleared, so
+  // what the session holds is what the loader reads back.
+  // A new sequence `name` holding one hold step (the loader wants at least one); returns its index.
+  Result<size_t> add_sequence(const std::string& name);
+  Status rename_sequence(size_t sequence, const std::string& name);
+  Status remove_sequence(size_t sequence);
+  // Inserts `step` before step `at` (at == the step count: appends).
+  Status add_step(size_t sequence, size_t at, const SequenceStep& step);
+  // Refused for a sequence's only step (the loader's message).
+  Status remove_step(size_t sequence, size_t step);
+  // Swaps step `step` with step `step + delta` (-1: up, +1: down).
+  Status move_step(size_t sequence, size_t step, int delta);
+  Status set_step(size_t sequence, size_t step, const SequenceStep& value, uint64_t merge_key = 0);
+  // A name no sequence has: `base`, else base_2, base_3, ...
+  std::string free_sequence_name(const std::string& base) const;
+
   bool undo();  // false: nothing to undo
   bool redo();
 
@@ -78,6 +96,7 @@ class EditSession {
   Status commit(EditRecord record);
   Status replace_object(size_t index, ScenarioObject object, std::string label, uint64_t merge_key);
   Result<size_t> insert_object(ScenarioObject object, const std::string& label);
+  Status replace_sequence(size_t index, ScenarioSequence sequence, std::string label, uint64_t merge_key = 0);
   // Keeps the selection on the same object across an insertion or deletion before it.
   void follow_change(const Change& change, bool forwards);
 
@@ -87,6 +106,9 @@ class EditSession {
   EditTarget selection_;
   uint64_t revision_ = 1;
 };
+
+// `stem`, else stem_2, stem_3, ...: the first that `taken` refuses.
+std::string first_free_name(const std::string& stem, const std::function<bool(const std::string&)>& taken);
 
 // A prop's path as a scenario at `scenario_file` stores it: relative to the scenario's folder,
 // inside its content folder (content_root.hpp), a file that loads as glTF. `field` names the

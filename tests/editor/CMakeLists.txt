@@ -4,7 +4,7 @@
 if(NOT TARGET deixis_editor)
   return()
 endif()
-add_executable(editor_tests edit_session_test.cpp gizmo_test.cpp)
+add_executable(editor_tests edit_session_test.cpp gizmo_test.cpp sequence_edit_test.cpp)
 target_link_libraries(editor_tests PRIVATE deixis_editor deixis_test_support GTest::gtest_main)
 gtest_discover_tests(editor_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 
