@@ -260,7 +260,8 @@ void EditorFeature::Impl::draw_handles(const ViewProjection& view) {
     const ImVec2 end(previous->x, previous->y);
     const float r = thickness + 2.0f;
     if (shape.handle == Handle::Anchor) list->AddCircleFilled(end, r + 1.0f, color);
-    else if (shape.points.size() == 1 || shape.handle != Handle::RotateY) list->AddRectFilled({end.x - r, end.y - r}, {end.x + r, end.y + r}, color);
+    else if (shape.handle < Handle::RotateX || shape.handle > Handle::RotateZ)  // boxes: the arrows' tips, the scale boxes
+      list->AddRectFilled({end.x - r, end.y - r}, {end.x + r, end.y + r}, color);
   }
 }
 
@@ -341,7 +342,10 @@ void EditorFeature::Impl::trace(const ViewProjection& view) {
   ui_trace::state("edit_dirty", session.dirty() ? "yes" : "no");
   ui_trace::state("edit_drag", drag ? handle_name(drag->handle()) : "none");
   ui_trace::state("edit_hover", handle_name(hovered));
-  if (const auto t = session.selected_transform()) ui_trace::state("edit_position", format_vec3(t->position).c_str());
+  if (const auto t = session.selected_transform()) {
+    ui_trace::state("edit_position", format_vec3(t->position).c_str());
+    ui_trace::state("edit_rotation", format_vec3(t->rotation_deg).c_str());
+  }
   const std::optional<GizmoFrame> frame = selection_frame(view);
   for (int axis = 0; axis < 3 && frame; ++axis) {
     // Where a test grabs each arrow: near its far end, clear of the scale boxes.
@@ -350,6 +354,10 @@ void EditorFeature::Impl::trace(const ViewProjection& view) {
     const auto grab = view.to_screen(frame->origin + 0.85f * frame->length * direction);
     const std::string name = std::string("handle_") + handle_name(Handle(int(Handle::MoveX) + axis));
     if (grab) ui_trace::state(name.c_str(), fmt::format("{:.0f} {:.0f}", grab->x, grab->y).c_str());
+  }
+  for (const Handle ring : {Handle::RotateX, Handle::RotateY, Handle::RotateZ}) {
+    const auto grab = frame ? grab_pixel(*frame, view, ring) : std::nullopt;
+    if (grab) ui_trace::state((std::string("handle_") + handle_name(ring)).c_str(), fmt::format("{:.0f} {:.0f}", grab->x, grab->y).c_str());
   }
   if (const auto origin = frame ? view.to_screen(frame->origin) : std::nullopt)
     ui_trace::state("handle_origin", fmt::format("{:.0f} {:.0f}", origin->x, origin->y).c_str());

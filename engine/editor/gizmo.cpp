@@ -9,18 +9,30 @@ namespace {
 
 constexpr float kArrowStart = 0.2f;   // arrows start this far out (fraction of the length), clear of the origin
 constexpr float kScaleBoxAt = 0.55f;  // scale boxes sit here on the object's axes
-constexpr float kRingRadius = 1.25f;  // the yaw ring lies outside the arrows
+constexpr float kRingRadius = 1.25f;  // the rotation rings lie outside the arrows
 constexpr int kRingSegments = 48;
 constexpr float kPointBonus = 4.0f;   // pixels: a box or the anchor dot is that much easier to hit
+constexpr float kRingPenalty = 3.0f;  // pixels: an arrow beats a ring drawn across it
+constexpr int kGrabSamples = 8;       // candidates per segment for grab_pixel
 
 const glm::vec4 kAxisColors[3] = {{0.92f, 0.16f, 0.14f, 1.0f}, {0.2f, 0.82f, 0.16f, 1.0f}, {0.18f, 0.36f, 0.95f, 1.0f}};
-const glm::vec4 kRingColor{0.98f, 0.82f, 0.1f, 1.0f};
+const glm::vec4 kRingColors[3] = {{1.0f, 0.5f, 0.45f, 1.0f}, {0.55f, 0.95f, 0.45f, 1.0f}, {0.45f, 0.65f, 1.0f, 1.0f}};
 const glm::vec4 kAnchorColor{0.95f, 0.2f, 0.9f, 1.0f};
 
 glm::vec3 unit_axis(int i) {
   glm::vec3 axis(0.0f);
   axis[i] = 1.0f;
   return axis;
+}
+
+bool is_ring(Handle handle) { return handle >= Handle::RotateX && handle <= Handle::RotateZ; }
+
+// The plane of a ring about unit `axis`: u, v with u x v = axis (u = +X about +Y, so that the
+// angle about +Y is yaw_of).
+void ring_basis(const glm::vec3& axis, glm::vec3& u, glm::vec3& v) {
+  const glm::vec3 reference = std::abs(axis.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+  u = glm::normalize(reference - glm::dot(reference, axis) * axis);
+  v = glm::cross(axis, u);
 }
 
 float distance_to_segment(glm::vec2 p, glm::vec2 a, glm::vec2 b) {
@@ -30,17 +42,66 @@ float distance_to_segment(glm::vec2 p, glm::vec2 a, glm::vec2 b) {
   return glm::length(p - (a + t * ab));
 }
 
-// Pixels from `mouse` to the projected shape; infinity when it is behind the camera.
-float screen_distance(const HandleShape& shape, const ViewProjection& view, glm::vec2 mouse) {
+// A handle as drawn on screen (nullopt: that point is behind the camera).
+struct ScreenShape {
+  Handle handle = Handle::None;
+  std::vector<std::optional<glm::vec2>> points;
+};
+
+std::vector<ScreenShape> project(const GizmoFrame& frame, const ViewProjection& view) {
+  std::vector<ScreenShape> projected;
+  for (const HandleShape& shape : handle_shapes(frame)) {
+    ScreenShape& s = projected.emplace_back(ScreenShape{shape.handle, {}});
+    for (const glm::vec3& point : shape.points) s.points.push_back(view.to_screen(point));
+  }
+  return projected;
+}
+
+// Pixels from `mouse` to the projected shape, less a point's bonus; infinity when it is behind
+// the camera.
+float screen_distance(const ScreenShape& shape, glm::vec2 mouse) {
   float best = std::numeric_limits<float>::infinity();
-  std::optional<glm::vec2> previous;
-  for (const glm::vec3& point : shape.points) {
-    const std::optional<glm::vec2> screen = view.to_screen(point);
-    if (screen && shape.points.size() == 1) best = glm::length(mouse - *screen) - kPointBonus;
-    if (screen && previous) best = std::min(best, distance_to_segment(mouse, *previous, *screen));
-    previous = screen;
+  for (size_t i = 0; i < shape.points.size(); ++i) {
+    const std::optional<glm::vec2>& p = shape.points[i];
+    if (p && shape.points.size() == 1) best = glm::length(mouse - *p) - kPointBonus;
+    if (p && i > 0 && shape.points[i - 1]) best = std::min(best, distance_to_segment(mouse, *shape.points[i - 1], *p));
   }
   return best;
+}
+
+// The nearest shape within `tolerance_px`, a ring ranked kRingPenalty further than it is.
+Handle nearest_handle(const std::vector<ScreenShape>& shapes, glm::vec2 mouse, float tolerance_px) {
+  Handle best = Handle::None;
+  float best_rank = std::numeric_limits<float>::infinity();
+  for (const ScreenShape& shape : shapes) {
+    const float d = screen_distance(shape, mouse);
+    const float rank = is_ring(shape.handle) ? d + kRingPenalty : d;
+    if (d <= tolerance_px && rank < best_rank) {
+      best_rank = rank;
+      best = shape.handle;
+    }
+  }
+  return best;
+}
+
+// Candidate pixels on `shape`: the point itself, or kGrabSamples along each segment.
+std::vector<glm::vec2> samples(const ScreenShape& shape) {
+  std::vector<glm::vec2> out;
+  if (shape.points.size() == 1 && shape.points[0]) out.push_back(*shape.points[0]);
+  for (size_t i = 1; i < shape.points.size(); ++i)
+    if (shape.points[i - 1] && shape.points[i])
+      for (int k = 0; k < kGrabSamples; ++k)
+        out.push_back(glm::mix(*shape.points[i - 1], *shape.points[i], (float(k) + 0.5f) / kGrabSamples));
+  return out;
+}
+
+// Where `ray` meets ring `axis`'s plane through `origin`, as an angle on it; nullopt when the
+// ray misses the plane or runs (nearly) in it (the ring seen edge-on gives no angle).
+std::optional<float> ring_angle(const render::Ray& ray, const glm::vec3& origin, const glm::vec3& axis) {
+  if (std::abs(glm::dot(ray.direction, axis)) < 1e-3f) return std::nullopt;
+  const auto hit = intersect_plane(ray, origin, axis);
+  if (!hit || glm::length(*hit - origin) < 1e-6f) return std::nullopt;
+  return angle_about(axis, *hit - origin);
 }
 
 }  // namespace
@@ -67,7 +128,9 @@ const char* handle_name(Handle handle) {
     case Handle::MoveX: return "move_x";
     case Handle::MoveY: return "move_y";
     case Handle::MoveZ: return "move_z";
+    case Handle::RotateX: return "rotate_x";
     case Handle::RotateY: return "rotate_y";
+    case Handle::RotateZ: return "rotate_z";
     case Handle::ScaleX: return "scale_x";
     case Handle::ScaleY: return "scale_y";
     case Handle::ScaleZ: return "scale_z";
@@ -81,6 +144,7 @@ GizmoFrame gizmo_frame(const ScenarioTransform& transform, const ViewProjection&
   GizmoFrame frame;
   frame.origin = transform.position;
   frame.rotation = glm::mat3_cast(transform.rotation());
+  for (int k = 0; k < 3; ++k) frame.ring_axes[k] = euler_ring_axis(transform.rotation_deg, k);
   frame.scalable = scalable;
   frame.anchor_world = anchor_world;
   const float distance = std::max(glm::length(view.camera.position - frame.origin), 0.05f);
@@ -89,20 +153,34 @@ GizmoFrame gizmo_frame(const ScenarioTransform& transform, const ViewProjection&
   return frame;
 }
 
+glm::vec3 euler_ring_axis(const glm::vec3& rotation_deg, int k) {
+  const glm::vec3 r = glm::radians(rotation_deg);
+  const glm::quat rz = glm::angleAxis(r.z, glm::vec3(0, 0, 1));
+  if (k == 0) return glm::normalize(rz * glm::angleAxis(r.y, glm::vec3(0, 1, 0)) * glm::vec3(1, 0, 0));
+  if (k == 1) return glm::normalize(rz * glm::vec3(0, 1, 0));
+  return glm::vec3(0, 0, 1);
+}
+
+// Drawn in this order: rings first, so that the arrows and boxes lie over them.
 std::vector<HandleShape> handle_shapes(const GizmoFrame& frame) {
   std::vector<HandleShape> shapes;
   const float l = frame.length;
+  for (int k = 0; k < 3; ++k) {
+    if (!frame.scalable && k != 1) continue;  // the trainer only turns upright
+    glm::vec3 u, v;
+    ring_basis(frame.ring_axes[k], u, v);
+    HandleShape ring{Handle(int(Handle::RotateX) + k), {}, kRingColors[k]};
+    for (int s = 0; s <= kRingSegments; ++s) {
+      const float a = 2.0f * glm::pi<float>() * float(s) / kRingSegments;
+      ring.points.push_back(frame.origin + kRingRadius * l * (std::cos(a) * u + std::sin(a) * v));
+    }
+    shapes.push_back(std::move(ring));
+  }
   for (int i = 0; i < 3; ++i) {
     const glm::vec3 axis = unit_axis(i);
     shapes.push_back({Handle(int(Handle::MoveX) + i), {frame.origin + kArrowStart * l * axis, frame.origin + l * axis},
                       kAxisColors[i]});
   }
-  HandleShape ring{Handle::RotateY, {}, kRingColor};
-  for (int s = 0; s <= kRingSegments; ++s) {
-    const float a = 2.0f * glm::pi<float>() * float(s) / kRingSegments;
-    ring.points.push_back(frame.origin + kRingRadius * l * glm::vec3(std::cos(a), 0.0f, -std::sin(a)));
-  }
-  shapes.push_back(std::move(ring));
   if (frame.scalable)
     for (int i = 0; i < 3; ++i)
       shapes.push_back({Handle(int(Handle::ScaleX) + i), {frame.origin + kScaleBoxAt * l * (frame.rotation * unit_axis(i))},
@@ -112,13 +190,23 @@ std::vector<HandleShape> handle_shapes(const GizmoFrame& frame) {
 }
 
 Handle hit_handle(const GizmoFrame& frame, const ViewProjection& view, glm::vec2 mouse, float tolerance_px) {
-  Handle best = Handle::None;
-  float best_distance = tolerance_px;
-  for (const HandleShape& shape : handle_shapes(frame)) {
-    const float d = screen_distance(shape, view, mouse);
-    if (d <= best_distance) {
-      best_distance = d;
-      best = shape.handle;
+  return nearest_handle(project(frame, view), mouse, tolerance_px);
+}
+
+std::optional<glm::vec2> grab_pixel(const GizmoFrame& frame, const ViewProjection& view, Handle handle) {
+  constexpr float kTolerance = 7.0f;  // hit_handle's default
+  const std::vector<ScreenShape> shapes = project(frame, view);
+  std::optional<glm::vec2> best;
+  float best_clearance = -1.0f;
+  for (const ScreenShape& shape : shapes) {
+    if (shape.handle != handle) continue;
+    for (const glm::vec2 p : samples(shape)) {
+      if (p.x < 0.0f || p.y < 0.0f || p.x >= view.size.x || p.y >= view.size.y) continue;
+      if (nearest_handle(shapes, p, kTolerance) != handle) continue;
+      float clearance = std::numeric_limits<float>::infinity();
+      for (const ScreenShape& other : shapes)
+        if (other.handle != handle) clearance = std::min(clearance, screen_distance(other, p));
+      if (clearance > best_clearance) best_clearance = clearance, best = p;
     }
   }
   return best;
@@ -144,6 +232,12 @@ float snap(float value, float step) { return step > 0.0f ? std::round(value / st
 
 float yaw_of(const glm::vec3& direction) { return std::atan2(-direction.z, direction.x); }
 
+float angle_about(const glm::vec3& axis, const glm::vec3& direction) {
+  glm::vec3 u, v;
+  ring_basis(axis, u, v);
+  return std::atan2(glm::dot(direction, v), glm::dot(direction, u));
+}
+
 std::optional<glm::vec3> floor_point(const render::Ray& ray, float height) {
   return intersect_plane(ray, glm::vec3(0.0f, height, 0.0f), glm::vec3(0.0f, 1.0f, 0.0f));
 }
@@ -161,10 +255,12 @@ std::optional<HandleDrag> HandleDrag::begin(Handle handle, const GizmoFrame& fra
     drag.axis_index_ = int(handle) - int(Handle::ScaleX);
     drag.axis_ = glm::normalize(frame.rotation * unit_axis(drag.axis_index_));
   }
-  if (handle == Handle::RotateY) {
-    const auto hit = intersect_plane(ray, frame.origin, glm::vec3(0.0f, 1.0f, 0.0f));
-    if (!hit) return std::nullopt;
-    drag.start_param_ = yaw_of(*hit - frame.origin);
+  if (is_ring(handle)) {
+    drag.axis_index_ = int(handle) - int(Handle::RotateX);
+    drag.axis_ = frame.ring_axes[drag.axis_index_];
+    const auto angle = ring_angle(ray, frame.origin, drag.axis_);
+    if (!angle) return std::nullopt;
+    drag.start_param_ = *angle;
   } else if (handle == Handle::Anchor) {
     if (!frame.anchor_world) return std::nullopt;
     drag.plane_normal_ = glm::normalize(eye - *frame.anchor_world);
@@ -185,13 +281,13 @@ std::optional<HandleDrag> HandleDrag::begin(Handle handle, const GizmoFrame& fra
 
 ScenarioTransform HandleDrag::transform_at(const render::Ray& ray, const SnapSteps& steps) const {
   ScenarioTransform out = start_;
-  if (handle_ == Handle::RotateY) {
-    const auto hit = intersect_plane(ray, frame_.origin, glm::vec3(0.0f, 1.0f, 0.0f));
-    if (!hit) return out;
-    float delta = glm::degrees(yaw_of(*hit - frame_.origin) - start_param_);
-    delta = std::remainder(delta, 360.0f);  // the short way round
-    out.rotation_deg.y = start_.rotation_deg.y + delta;
-    if (steps.enabled) out.rotation_deg.y = snap(out.rotation_deg.y, steps.rotate_deg);
+  if (is_ring(handle_)) {
+    const auto angle = ring_angle(ray, frame_.origin, axis_);
+    if (!angle) return out;
+    const float delta = std::remainder(glm::degrees(*angle - start_param_), 360.0f);  // the short way round
+    float& turned = out.rotation_deg[axis_index_];
+    turned = start_.rotation_deg[axis_index_] + delta;
+    if (steps.enabled) turned = snap(turned, steps.rotate_deg);
     return out;
   }
   const auto t = closest_on_axis(ray, frame_.origin, axis_);

@@ -5,7 +5,12 @@
 //
 //   move arrows   one per world axis (X red, Y green, Z blue): the mouse ray's closest point
 //                 on the axis line moves the object along it
-//   yaw ring      around world Y (yellow): the angle of the ray's hit on the horizontal plane
+//   rotation rings one per Euler angle of rotation_deg (X red, Y green, Z blue, lighter than
+//                 the arrows): the model matrix is T*Rz*Ry*Rx*S, so angle x turns about the
+//                 world axis Rz*Ry*ex (the object's own X), angle y about Rz*ey and angle z
+//                 about world Z; ring k lies around exactly the axis angle k turns about, and
+//                 the signed angle the ray's hit sweeps on its plane changes angle k alone.
+//                 The trainer, which stands upright, has the Y ring only (its facing)
 //   scale boxes   one per object axis, on the object's own (rotated) axes: the ratio of the
 //                 closest points' distances from the origin scales that axis
 //   anchor dot    the point the trainer points at (magenta): dragged in the plane facing the
@@ -32,17 +37,23 @@ struct ViewProjection {
   render::Ray ray(glm::vec2 pixel) const;
 };
 
-enum class Handle { None, MoveX, MoveY, MoveZ, RotateY, ScaleX, ScaleY, ScaleZ, Anchor };
+enum class Handle { None, MoveX, MoveY, MoveZ, RotateX, RotateY, RotateZ, ScaleX, ScaleY, ScaleZ, Anchor };
 const char* handle_name(Handle handle);  // "move_x", "rotate_y", "scale_z", "anchor", "none"
 
 // Where the handles of one placement are.
 struct GizmoFrame {
   glm::vec3 origin{0.0f};
   glm::mat3 rotation{1.0f};    // the object's rotation: the scale boxes' axes
+  glm::vec3 ring_axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};  // euler_ring_axis for x, y, z
   float length = 1.0f;         // world length of an arrow
-  bool scalable = true;        // objects scale; the trainer does not
+  bool scalable = true;        // objects scale and tilt (X and Z rings); the trainer does neither
   std::optional<glm::vec3> anchor_world;  // objects only
 };
+// The world axis that angle `k` (0 x, 1 y, 2 z) of `rotation_deg` turns about, with R = Rz*Ry*Rx:
+// Rz*Ry*ex (R's first column), Rz*ey, ez. A positive change of the angle turns right-handed
+// about it.
+glm::vec3 euler_ring_axis(const glm::vec3& rotation_deg, int k);
+
 // `arrow_px`: the arrows' length on screen, about.
 GizmoFrame gizmo_frame(const ScenarioTransform& transform, const ViewProjection& view, bool scalable,
                        std::optional<glm::vec3> anchor_world, float arrow_px = 110.0f);
@@ -54,8 +65,12 @@ struct HandleShape {
 };
 // Every handle of `frame` (what is drawn is what is hit-tested).
 std::vector<HandleShape> handle_shapes(const GizmoFrame& frame);
-// The handle under `mouse` within `tolerance_px` (boxes and the anchor win over lines), else None.
+// The handle under `mouse` within `tolerance_px` (boxes and the anchor win over arrows, arrows
+// over rings: a ring seen edge-on crosses the arrows), else None.
 Handle hit_handle(const GizmoFrame& frame, const ViewProjection& view, glm::vec2 mouse, float tolerance_px = 7.0f);
+// A pixel where hit_handle answers `handle`, as far as can be from every other handle (where a
+// test, or a script driving the window, grabs it); nullopt when none is on screen.
+std::optional<glm::vec2> grab_pixel(const GizmoFrame& frame, const ViewProjection& view, Handle handle);
 
 // Parameter along the line origin + t * axis (unit) of its point closest to `ray`; nullopt when
 // the ray runs (nearly) parallel to the line.
@@ -91,7 +106,7 @@ class HandleDrag {
   ScenarioTransform start_;
   glm::vec3 axis_{1.0f, 0.0f, 0.0f};  // the dragged axis (world)
   int axis_index_ = 0;
-  float start_param_ = 0.0f;           // move/scale: along the axis; rotate: angle (radians)
+  float start_param_ = 0.0f;           // move/scale: along the axis; rotate: angle on the ring's plane (radians)
   glm::vec3 plane_normal_{0.0f, 0.0f, 1.0f};  // anchor: faces the camera
   glm::vec3 grab_offset_{0.0f};        // anchor: from the hit to the anchor
 };
@@ -99,6 +114,10 @@ class HandleDrag {
 // The yaw (radians) of a horizontal direction, counted as rotation_deg.y turns +X: +X is 0,
 // -Z is +90 degrees.
 float yaw_of(const glm::vec3& direction);
+// The angle (radians) of `direction` about the unit `axis`, right-handed, from a reference
+// direction on the plane that depends on the axis alone (differences are what count). About
+// +Y it is yaw_of.
+float angle_about(const glm::vec3& axis, const glm::vec3& direction);
 
 // Where `ray` meets the floor plane y = height; nullopt when it never does (looking up).
 std::optional<glm::vec3> floor_point(const render::Ray& ray, float height = 0.0f);

@@ -52,21 +52,103 @@ TEST(Gizmo, ClosestPointOnAnAxis) {
   EXPECT_FLOAT_EQ(snap(0.26f, 0.0f), 0.26f);
 }
 
+// Pixels from `pixel` to the projected polyline of `shape`.
+float pixels_from_shape(const ViewProjection& view, const HandleShape& shape, glm::vec2 pixel) {
+  float best = glm::length(pixel - pixel_of(view, shape.points.front()));
+  for (size_t i = 1; i < shape.points.size(); ++i) {
+    const glm::vec2 a = pixel_of(view, shape.points[i - 1]), b = pixel_of(view, shape.points[i]);
+    const float t = glm::clamp(glm::dot(pixel - a, b - a) / std::max(glm::dot(b - a, b - a), 1e-6f), 0.0f, 1.0f);
+    best = std::min(best, glm::length(pixel - (a + t * (b - a))));
+  }
+  return best;
+}
+
 TEST(Gizmo, EachHandleIsHitWhereItIsDrawn) {
   const ViewProjection view = front_view();
-  const GizmoFrame frame = gizmo_frame(at({0.0f, 1.0f, 0.0f}, 30.0f), view, true, glm::vec3(0.0f, 1.3f, 0.0f));
+  ScenarioTransform tilted = at({0.0f, 1.0f, 0.0f}, 30.0f);
+  tilted.rotation_deg.x = 20.0f;
+  tilted.rotation_deg.z = -35.0f;
+  const GizmoFrame frame = gizmo_frame(tilted, view, true, glm::vec3(0.0f, 1.3f, 0.0f));
   // The arrows keep their length on screen: about 110 pixels here.
   const float arrow_px = glm::length(pixel_of(view, frame.origin + frame.length * glm::vec3(0, 1, 0)) - pixel_of(view, frame.origin));
   EXPECT_NEAR(arrow_px, 110.0f, 15.0f);
-  for (const HandleShape& shape : handle_shapes(frame)) {
-    // A point of the shape away from the others: a line's far end, a box or dot itself.
-    const glm::vec3 point = shape.handle == Handle::RotateY ? shape.points[12] : shape.points.back();
-    EXPECT_EQ(hit_handle(frame, view, pixel_of(view, point)), shape.handle) << handle_name(shape.handle);
+  const std::vector<HandleShape> shapes = handle_shapes(frame);
+  EXPECT_EQ(shapes.size(), 3u + 3u + 3u + 1u) << "rings, arrows, scale boxes, anchor";
+  for (const HandleShape& shape : shapes) {
+    const std::optional<glm::vec2> grab = grab_pixel(frame, view, shape.handle);
+    ASSERT_TRUE(grab) << handle_name(shape.handle);
+    EXPECT_LT(pixels_from_shape(view, shape, *grab), 1.0f) << handle_name(shape.handle) << " grabbed off its drawing";
+    EXPECT_EQ(hit_handle(frame, view, *grab), shape.handle) << handle_name(shape.handle);
   }
   EXPECT_EQ(hit_handle(frame, view, pixel_of(view, frame.origin) + glm::vec2(300.0f, 200.0f)), Handle::None);
   const GizmoFrame trainer = gizmo_frame(at({0.0f, 0.0f, 0.0f}), view, false, std::nullopt);
-  for (const HandleShape& shape : handle_shapes(trainer))
-    EXPECT_TRUE(shape.handle != Handle::Anchor && (shape.handle < Handle::ScaleX || shape.handle > Handle::ScaleZ));
+  std::vector<Handle> trainer_handles;
+  for (const HandleShape& shape : handle_shapes(trainer)) trainer_handles.push_back(shape.handle);
+  EXPECT_EQ(trainer_handles, (std::vector<Handle>{Handle::RotateY, Handle::MoveX, Handle::MoveY, Handle::MoveZ}))
+      << "the trainer moves and turns upright: no tilt rings, scale boxes or anchor";
+}
+
+TEST(Gizmo, AnArrowWinsOverARingDrawnAcrossIt) {
+  const ViewProjection view = front_view();
+  // Seen from the front, the untilted X ring (the YZ plane) is nearly edge-on: a line through
+  // the origin over the Y arrow.
+  const GizmoFrame frame = gizmo_frame(at({0.3f, 1.0f, 0.0f}), view, true, std::nullopt);
+  const glm::vec2 on_y_arrow = pixel_of(view, frame.origin + 0.85f * frame.length * glm::vec3(0, 1, 0));
+  const std::vector<HandleShape> shapes = handle_shapes(frame);
+  ASSERT_EQ(shapes[0].handle, Handle::RotateX);
+  ASSERT_LT(pixels_from_shape(view, shapes[0], on_y_arrow), 7.0f) << "the ring does cross the arrow here";
+  EXPECT_EQ(hit_handle(frame, view, on_y_arrow), Handle::MoveY);
+}
+
+TEST(Gizmo, EachRingTurnsAboutTheAxisItsEulerAngleTurnsAbout) {
+  const glm::vec3 angles{25.0f, 40.0f, -30.0f};
+  ScenarioTransform t;
+  t.rotation_deg = angles;
+  const glm::mat3 r = glm::mat3_cast(t.rotation());
+  const glm::vec3 rz_ey = glm::mat3_cast(glm::angleAxis(glm::radians(angles.z), glm::vec3(0, 0, 1)))[1];
+  const glm::vec3 expected[3] = {r[0], rz_ey, {0, 0, 1}};  // R's first column; Rz's second; world Z
+  for (int k = 0; k < 3; ++k) {
+    const glm::vec3 axis = euler_ring_axis(angles, k);
+    EXPECT_LT(glm::length(axis - expected[k]), 1e-5f) << "angle " << k;
+    // Changing angle k alone by 7 degrees turns the whole rotation about that axis by 7 degrees.
+    ScenarioTransform changed = t;
+    changed.rotation_deg[k] += 7.0f;
+    const glm::quat about = glm::angleAxis(glm::radians(7.0f), axis);
+    EXPECT_GT(std::abs(glm::dot(changed.rotation(), about * t.rotation())), 1.0f - 1e-6f) << "angle " << k;
+  }
+}
+
+// A tilted object: dragging ring k along 45 degrees of its own drawing changes angle k alone,
+// by 45 degrees, and turns the object about the ring's axis (the drawn ring's normal).
+TEST(Gizmo, DraggingATiltedRingChangesOnlyItsAngleByTheSweep) {
+  const ViewProjection view = front_view();
+  ScenarioTransform start = at({0.0f, 1.0f, 0.0f}, 40.0f);
+  start.rotation_deg.x = 25.0f;
+  start.rotation_deg.z = -30.0f;
+  const GizmoFrame frame = gizmo_frame(start, view, true, std::nullopt);
+  const std::vector<HandleShape> shapes = handle_shapes(frame);
+  for (int k = 0; k < 3; ++k) {
+    const HandleShape& ring = shapes[size_t(k)];
+    ASSERT_EQ(ring.handle, Handle(int(Handle::RotateX) + k));
+    const glm::vec3 axis = frame.ring_axes[k];
+    const glm::vec3 normal = glm::normalize(glm::cross(ring.points[0] - frame.origin, ring.points[12] - frame.origin));
+    EXPECT_LT(glm::length(normal - axis), 1e-4f) << handle_name(ring.handle) << " is drawn about another axis";
+    const glm::vec3 from = ring.points[3], to = ring.points[9];  // 6 of 48 segments: 45 degrees on
+    auto drag = HandleDrag::begin(ring.handle, frame, start, view.ray(pixel_of(view, from)), view.camera.position);
+    ASSERT_TRUE(drag) << handle_name(ring.handle);
+    const ScenarioTransform turned = drag->transform_at(view.ray(pixel_of(view, to)), {});
+    for (int other = 0; other < 3; ++other) {
+      const float expected = start.rotation_deg[other] + (other == k ? 45.0f : 0.0f);
+      EXPECT_NEAR(turned.rotation_deg[other], expected, other == k ? 0.05f : 0.0f) << handle_name(ring.handle) << " angle " << other;
+    }
+    EXPECT_EQ(turned.position, start.position);
+    const glm::quat about = glm::angleAxis(glm::radians(45.0f), axis);
+    EXPECT_GT(std::abs(glm::dot(turned.rotation(), about * start.rotation())), 1.0f - 1e-5f) << handle_name(ring.handle);
+    // Snapped, the angle lands on the 15 degree grid (25 + 45 = 70 -> 75 for x).
+    const ScenarioTransform snapped = drag->transform_at(view.ray(pixel_of(view, to)), SnapSteps{true, 0.1f, 15.0f, 0.1f});
+    EXPECT_FLOAT_EQ(snapped.rotation_deg[k], snap(start.rotation_deg[k] + 45.0f, 15.0f)) << handle_name(ring.handle);
+    EXPECT_EQ(std::fmod(std::abs(snapped.rotation_deg[k]), 15.0f), 0.0f);
+  }
 }
 
 TEST(Gizmo, DraggingTheXArrowMovesAlongXByTheMouseDistance) {
