@@ -182,12 +182,61 @@ namespace {
 struct MirrorPlan {
   const JointPairing* pairing;
   MirrorMethod method;
-  std::vector<glm::quat> rest_model;  // kRestDelta: rest model rotations
-  // kRestDelta on a rest pose that is not a mirror image: each joint's mirrored rotation is
-  // corrected so that its children land on the reflected positions.
-  bool correct = false;
-  std::vector<std::vector<int>> children;
+  // kRestDelta: per joint j, the reflection S_j (det -1) taking local coordinates of its partner
+  // m = mirror[j] to j's own: the mirrored model rotation is G'_m = M G_j S_j in every frame.
+  std::vector<glm::dmat3> reflections;
 };
+
+// The reflection (det -1) closest to `prior` that takes the offsets of m's children to those of
+// the paired children of j: weighted orthogonal Procrustes (Kabsch) on the pairs (t_c', t_c),
+// regularised towards the prior so that directions the children leave free (the twist of a
+// one-child bone such as the neck, an end joint) keep it. Constant over the motion, so the twist
+// of such a bone cannot jump between frames or takes.
+glm::dmat3 fitted_reflection(const Skeleton& skeleton, const JointPairing& pairing, int j, const glm::dmat3& prior) {
+  const int m = pairing.mirror[j];
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  double scale = 0.0;
+  for (int child : skeleton.children(m)) {
+    const glm::dvec3 a(skeleton.rest_local[child].translation);                  // in m's frame
+    const glm::dvec3 b(skeleton.rest_local[pairing.mirror[child]].translation);  // in j's frame
+    h += Eigen::Vector3d(a.x, a.y, a.z) * Eigen::Vector3d(b.x, b.y, b.z).transpose();
+    scale = std::max(scale, glm::dot(a, a));
+  }
+  if (scale < 1e-18) return prior;  // no child off the joint: nothing constrains it
+  const double weight = 1e-6 * scale;
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    e[axis] = 1.0;
+    const glm::dvec3 pe = prior[axis];
+    h += weight * e * Eigen::Vector3d(pe.x, pe.y, pe.z).transpose();
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() > 0.0 ? -1.0 : 1.0;  // a reflection
+  const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
+  glm::dmat3 out;
+  for (int c = 0; c < 3; ++c)
+    for (int row = 0; row < 3; ++row) out[c][row] = r(row, c);
+  return out;
+}
+
+// S_j for every joint, parents first. The prior carries the parent's reflection through the rest
+// rotations (S_p for the root's missing parent is M itself), which is the plain rest delta
+// G_rest_j^-1 M G_rest_m; the fit then makes the children land on the reflected offsets when the
+// rest pose is not a mirror image (Bandai's BVH rest has the bones along the joints' X axes).
+std::vector<glm::dmat3> joint_reflections(const Skeleton& skeleton, const JointPairing& pairing) {
+  const glm::dmat3 reflect_x(glm::dvec3(-1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0, 0, 1));
+  std::vector<glm::dmat3> out(skeleton.size());
+  for (size_t j = 0; j < skeleton.size(); ++j) {
+    const int m = pairing.mirror[j];
+    const int p = skeleton.parents[j];
+    const glm::dmat3 parent = p == Skeleton::kNoParent ? reflect_x : out[size_t(p)];
+    const glm::dmat3 rest_j = glm::mat3_cast(glm::dquat(skeleton.rest_local[j].rotation));
+    const glm::dmat3 rest_m = glm::mat3_cast(glm::dquat(skeleton.rest_local[m].rotation));
+    out[j] = fitted_reflection(skeleton, pairing, int(j), glm::transpose(rest_j) * parent * rest_m);
+  }
+  return out;
+}
 
 Result<MirrorPlan> plan_mirror(const Skeleton& skeleton, const MirrorOptions& options, JointPairing* own_pairing) {
   MirrorPlan plan;
@@ -217,59 +266,16 @@ Result<MirrorPlan> plan_mirror(const Skeleton& skeleton, const MirrorOptions& op
       return make_error("mirror: the skeleton's two sides are not mirror images (bones below joint '{}' differ "
                         "by {:.3g}); set allow_asymmetric_rest to mirror bone directions only",
                         worst_offset, symmetry.max_offset_mismatch);
-    plan.correct = !symmetry.positions_symmetric;
-    for (size_t j = 0; j < skeleton.size(); ++j) plan.children.push_back(skeleton.children(int(j)));
-    std::vector<glm::quat> rest(skeleton.size());
-    for (size_t j = 0; j < rest.size(); ++j) rest[j] = skeleton.rest_local[j].rotation;
-    plan.rest_model.resize(skeleton.size());
-    model_rotations(skeleton, rest, plan.rest_model);
+    plan.reflections = joint_reflections(skeleton, *plan.pairing);
   }
   return plan;
-}
-
-// The rotation G'_m of joint m = mirror[j] closest to `guess` that puts m's children at the
-// reflected offsets of j's children: weighted orthogonal Procrustes (Kabsch) on the pairs
-// (t_c', M G_j t_c), regularised towards the guess so that directions the children leave free
-// (the twist of a one-child bone, an end joint) keep the rest-delta rotation.
-glm::quat corrected(const Skeleton& skeleton, const MirrorPlan& plan, int j, const glm::quat& model_j,
-                    const glm::quat& guess) {
-  const int m = plan.pairing->mirror[j];
-  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-  double scale = 0.0;
-  int constraints = 0;
-  for (int child : plan.children[m]) {
-    const glm::dvec3 a(skeleton.rest_local[child].translation);
-    const glm::dvec3 b(mirror_vector(model_j * skeleton.rest_local[plan.pairing->mirror[child]].translation));
-    const double len = glm::length(a);
-    if (len < 1e-9) continue;  // a child at the joint constrains nothing
-    h += Eigen::Vector3d(a.x, a.y, a.z) * Eigen::Vector3d(b.x, b.y, b.z).transpose();
-    scale = std::max(scale, len * len);
-    ++constraints;
-  }
-  if (constraints == 0) return guess;
-  const glm::dmat3 g = glm::mat3_cast(glm::dquat(guess.w, guess.x, guess.y, guess.z));
-  const double weight = 1e-7 * scale;
-  for (int axis = 0; axis < 3; ++axis) {
-    Eigen::Vector3d e = Eigen::Vector3d::Zero();
-    e[axis] = 1.0;
-    const glm::dvec3 ge = g[axis];
-    h += weight * e * Eigen::Vector3d(ge.x, ge.y, ge.z).transpose();
-  }
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-  const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
-  glm::dmat3 rg;
-  for (int c = 0; c < 3; ++c)
-    for (int row = 0; row < 3; ++row) rg[c][row] = r(row, c);
-  const glm::dquat q = glm::normalize(glm::quat_cast(rg));
-  return glm::normalize(glm::quat(float(q.w), float(q.x), float(q.y), float(q.z)));
 }
 
 // Mirrors one motion with a ready plan.
 Motion run_plan(const Skeleton& skeleton, const Motion& motion, const MirrorPlan& plan) {
   const size_t n = skeleton.size();
   const std::vector<int>& mirror = plan.pairing->mirror;
+  const glm::mat3 reflect_x(glm::vec3(-1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1));
   Motion out;
   out.name = motion.name + "_mirror";
   out.frame_rate = motion.frame_rate;
@@ -283,14 +289,11 @@ Motion run_plan(const Skeleton& skeleton, const Motion& motion, const MirrorPlan
       for (size_t j = 0; j < n; ++j) dst[mirror[j]] = mirror_rotation(in[j]);
       continue;
     }
-    // Rest delta: D_j = G_j * G_rest_j^-1 (model space), mirrored D' = M D M, rebuilt on the
-    // paired joint's rest frame, G'_m = D' * G_rest_m, then back to local rotations.
+    // G'_m = M G_j S_j: a rotation (two reflections), then back to local rotations.
     model_rotations(skeleton, in, model);
-    for (size_t j = 0; j < n; ++j) {
-      const glm::quat delta = model[j] * glm::inverse(plan.rest_model[j]);
-      mirrored_model[mirror[j]] = glm::normalize(mirror_rotation(delta) * plan.rest_model[mirror[j]]);
-      if (plan.correct) mirrored_model[mirror[j]] = corrected(skeleton, plan, int(j), model[j], mirrored_model[mirror[j]]);
-    }
+    for (size_t j = 0; j < n; ++j)
+      mirrored_model[mirror[j]] =
+          glm::normalize(glm::quat_cast(reflect_x * glm::mat3_cast(model[j]) * glm::mat3(plan.reflections[j])));
     for (size_t j = 0; j < n; ++j) {
       const int p = skeleton.parents[j];
       glm::quat local = p == Skeleton::kNoParent ? mirrored_model[j] : glm::inverse(mirrored_model[p]) * mirrored_model[j];

@@ -9,9 +9,10 @@
 // (checked: rest translations mirror), each rotation is mirrored by negating its x and w components and the root
 // translation's x is negated, as in the seed paper. Otherwise the model-space rotation
 // offset of every joint from its rest pose is mirrored and rebuilt on the other joint's rest
-// frame; when the rest pose is not itself a mirror image (mocap rests, BVH), each joint is then
-// turned so its children land on the reflected positions. FK positions of the result are the
-// reflected positions whenever the two sides have equal bones.
+// frame; when the rest pose is not itself a mirror image (mocap rests, BVH), the reflection
+// relating each joint's frame to its partner's is fitted once so its children land on the
+// reflected positions. FK positions of the result are the reflected positions whenever the two
+// sides have equal bones, and the twists the positions leave free follow the parents'.
 #include <span>
 #include <string>
 #include <vector>

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -109,8 +110,10 @@ std::vector<std::string> bandai_files(int first = 1, int last = 5) {
 
 // Imports the Bandai files into a fresh database with the BVH scale given (0.01: metres,
 // 1: centimetres) and returns the cluster ready for the solver.
+// `arm`: the arm the takes were demonstrated with; `use_arm` the arm to evaluate (the other: mirrored).
 std::unique_ptr<ClusterSource> import_bandai(float scale, const std::string& db_name,
-                                            const std::vector<std::string>& files = bandai_files()) {
+                                            const std::vector<std::string>& files = bandai_files(),
+                                            Arm arm = Arm::kRight, std::optional<Arm> use_arm = std::nullopt) {
   const auto db_path = std::filesystem::path(DEIXIS_TEST_BINARY_DIR) / db_name;
   std::filesystem::remove(db_path);
   auto db = GestureDatabase::open(db_path.string(), DbOpenMode::kCreate);
@@ -124,7 +127,7 @@ std::unique_ptr<ClusterSource> import_bandai(float scale, const std::string& db_
     if (!bvh) return nullptr;
     ExampleInput input;
     input.cluster = "raise";
-    input.arm = Arm::kRight;
+    input.arm = arm;
     input.name = std::filesystem::path(file).stem().string();
     input.skeleton_name = "bandai";
     input.skeleton = &bvh->skeleton;
@@ -136,7 +139,7 @@ std::unique_ptr<ClusterSource> import_bandai(float scale, const std::string& db_
   auto cluster = db->load_cluster("raise");
   EXPECT_TRUE(cluster.ok()) << (cluster.ok() ? "" : cluster.error().message);
   if (!cluster) return nullptr;
-  auto source = ops::make_cluster_source(*built_plugins(), "test", std::move(*cluster));
+  auto source = ops::make_cluster_source(*built_plugins(), "test", std::move(*cluster), use_arm);
   EXPECT_TRUE(source.ok()) << (source.ok() ? "" : source.error().message);
   return source ? std::move(*source) : nullptr;
 }
@@ -200,6 +203,31 @@ TEST(LeaveOneOutBandai, CentimetresGiveTheSameAnglesAndMillimetres) {
     EXPECT_NEAR(summarize(m[method].final_error_mm).median, summarize(cm[method].final_error_mm).median,
                 0.05 + 1e-3 * summarize(m[method].final_error_mm).median)
         << method;
+  }
+}
+
+// The five raise-up-left-hand takes mirrored onto the right arm (motion.mirror through the host,
+// as `eval loo --arm right` does) score as they do unmirrored: mirroring is exact, so every
+// method's error is the same. (Session 7: 52-62 deg for every method, the neck's twist jumping.)
+TEST(LeaveOneOutBandai, MirroredLeftTakesScoreAsTheUnmirrored) {
+  const std::filesystem::path dir = std::filesystem::path(DEIXIS_SHARED_DATA_DIR) / "bvh" / "bandai";
+  std::vector<std::string> files;
+  for (int i = 1; i <= 5; ++i) {
+    const auto p = dir / fmt::format("dataset-2_raise-up-left-hand_normal_{:03d}.bvh", i);
+    if (std::filesystem::exists(p)) files.push_back(p.string());
+  }
+  if (files.size() < 5) GTEST_SKIP() << "Bandai raise-up-left-hand takes not found under " << dir;
+  const auto left = import_bandai(0.01f, "blend_loo_left.db", files, Arm::kLeft);
+  const auto mirrored = import_bandai(0.01f, "blend_loo_left_m.db", files, Arm::kLeft, Arm::kRight);
+  ASSERT_TRUE(left && mirrored);
+  ASSERT_TRUE(mirrored->mirrored);
+  auto original = run_loo(*left);
+  auto scores = run_loo(*mirrored);
+  for (const char* method : kLooMethods) {
+    const double o = summarize(original[method].rms_deg).median, m = summarize(scores[method].rms_deg).median;
+    std::printf("  %-18s rms_deg median: left %.3f, mirrored to the right arm %.3f\n", method, o, m);
+    EXPECT_LT(m, 10.0) << method;
+    EXPECT_NEAR(m, o, 0.05) << method;
   }
 }
 

@@ -8,6 +8,7 @@
 #include "deixis/anim/fk.hpp"
 #include "deixis/asset/bvh_import.hpp"
 #include "deixis/asset/gltf_import.hpp"
+#include "deixis/core/quat.hpp"
 #include "motion_mirror.hpp"
 
 namespace dx {
@@ -66,6 +67,45 @@ TEST(MirrorRealData, BandaiMocapMirrorsToReflectedPositions) {
       naive.frame_rotations(f)[pairing->mirror[j]] = mirror_rotation(bvh->motion.frame_rotations(f)[j]);
   naive.root_translations = mirrored->root_translations;
   EXPECT_GT(worst_reflection_error(s, *pairing, bvh->motion, naive, 7), 10.0f);
+}
+
+// Mean over the frames of the angle between joint `ja` of motion a and joint `jb` of motion b.
+double mean_local_distance_deg(const Motion& a, int ja, const Motion& b, int jb) {
+  double sum = 0.0;
+  const size_t frames = std::min(a.frame_count(), b.frame_count());
+  for (size_t f = 0; f < frames; ++f) sum += rotation_distance_deg(a.frame_rotations(f)[ja], b.frame_rotations(f)[jb]);
+  return frames ? sum / double(frames) : 0.0;
+}
+
+// Positions alone leave the twist of a one-child bone free (the neck, whose only child is the
+// head). The mirrored takes must differ from each other as the originals do, joint by joint and
+// in local rotations, which is what blending and eval loo compare; a twist chosen per frame
+// from an ill-posed fit (the neck 90 deg apart between two takes) fails this.
+TEST(MirrorRealData, BandaiTakesKeepTheirDifferencesJointByJoint) {
+  const std::string dir = kData + "/bvh/bandai/dataset-2_raise-up-left-hand_normal_00";
+  if (!std::filesystem::exists(dir + "1.bvh") || !std::filesystem::exists(dir + "2.bvh"))
+    GTEST_SKIP() << "no Bandai raise-up-left-hand takes at " << dir << "{1,2}.bvh";
+  BvhImportOptions options;
+  options.scale = 0.01f;
+  Result<BvhData> a = load_bvh(dir + "1.bvh", options), b = load_bvh(dir + "2.bvh", options);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const Skeleton& s = a->skeleton;
+  Result<JointPairing> pairing = pair_joints(s);
+  ASSERT_TRUE(pairing.ok()) << pairing.error().message;
+  Result<Motion> ma = mirror_motion(s, a->motion), mb = mirror_motion(s, b->motion);
+  ASSERT_TRUE(ma.ok() && mb.ok());
+  for (size_t j = 0; j < s.size(); ++j) {
+    const int m = pairing->mirror[j];
+    const double original = mean_local_distance_deg(a->motion, int(j), b->motion, int(j));
+    const double mirrored = mean_local_distance_deg(*ma, m, *mb, m);
+    EXPECT_NEAR(mirrored, original, 0.05 + 0.01 * original) << s.joint_names[j] << " -> " << s.joint_names[m];
+    // Frame to frame, each mirrored joint turns as much as its original.
+    for (size_t f = 1; f < a->motion.frame_count(); f += 5) {
+      const double step = rotation_distance_deg(a->motion.frame_rotations(f - 1)[j], a->motion.frame_rotations(f)[j]);
+      const double mirrored_step = rotation_distance_deg(ma->frame_rotations(f - 1)[m], ma->frame_rotations(f)[m]);
+      ASSERT_NEAR(mirrored_step, step, 0.05 + 0.01 * step) << s.joint_names[j] << " frame " << f;
+    }
+  }
 }
 
 TEST(MirrorRealData, RobotExpressiveWaveMirrorsBoneDirections) {
