@@ -2,6 +2,7 @@
 # Runs the libFuzzer targets of tests/fuzz (issue 13; docs/CONTRIBUTING.md "Fuzzing").
 #
 #   tools/fuzz.sh [TARGET] [--seconds S] [--runs N] [--build DIR] [--keep-corpus] [--no-build]
+#                 [--timeout S]
 #
 # TARGET: one target (gltf, bvh, ..., see --list); all of them when omitted. Each runs S
 # seconds (default 60), or N executions with --runs (a long run: --runs 10000000), over its seed
@@ -13,7 +14,11 @@
 # to a RAM folder (/dev/shm) where there is one: the database targets run twice as fast.
 #
 # A finding is a crash or sanitizer report, an input taking more than 1 s, or more than 2 GB of
-# memory; libFuzzer saves the input in DIR/fuzz-work/TARGET/findings/. Prints one line per
+# memory; libFuzzer saves the input in DIR/fuzz-work/TARGET/findings/. On a machine busy with
+# other work a long run at low priority can be starved for seconds, which libFuzzer would call a
+# hang: --timeout S (default 1) lets an input run up to S seconds, saves every input slower
+# than 1 s, and afterwards runs each of those alone at most three times; it is a hang when no
+# run finishes within 1 s. Prints one line per
 # target (executions, executions/s, coverage) and exits 1 when any target had a finding,
 # 2 on bad usage.
 set -euo pipefail
@@ -32,7 +37,7 @@ usage() {
   exit 2
 }
 
-target="" seconds=60 runs="" build=build-fuzz keep=0 build_first=1
+target="" seconds=60 runs="" build=build-fuzz keep=0 build_first=1 timeout=1
 while (($#)); do
   case "$1" in
     --seconds) seconds=${2:?--seconds needs a value}; shift 2 ;;
@@ -40,6 +45,7 @@ while (($#)); do
     --build) build=${2:?--build needs a folder}; shift 2 ;;
     --keep-corpus) keep=1; shift ;;
     --no-build) build_first=0; shift ;;
+    --timeout) timeout=${2:?--timeout needs a value}; shift 2 ;;
     --list) printf '%s\n' "${TARGETS[@]}"; exit 0 ;;
     -h|--help) usage ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; usage ;;
@@ -48,6 +54,7 @@ while (($#)); do
 done
 [[ "$seconds" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: --seconds $seconds is not a whole number" >&2; exit 2; }
 [[ -z "$runs" || "$runs" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: --runs $runs is not a whole number" >&2; exit 2; }
+[[ "$timeout" =~ ^[1-9][0-9]*$ ]] || { echo "fuzz.sh: --timeout $timeout is not a whole number of seconds from 1" >&2; exit 2; }
 if [ -n "$target" ]; then
   [ -n "${MAX_LEN[$target]:-}" ] || { echo "fuzz.sh: no target '$target' (tools/fuzz.sh --list)" >&2; exit 2; }
   selected=("$target")
@@ -89,6 +96,23 @@ scratch_folder() {  # work
   mkdir -p "$1/tmp" && echo "$1/tmp"
 }
 
+# Runs every input libFuzzer saved as slower than 1 s (only with --timeout above 1) alone, up to
+# three times; prints a line for each and returns 1 when one never finishes within 1 s.
+retime_slow_units() {  # target work
+  local unit status=0 try
+  while IFS= read -r unit; do
+    for try in 1 2 3; do
+      if "$build/bin/fuzz/fuzz_$1" -timeout=1 -rss_limit_mb=2048 "$unit" >/dev/null 2>&1; then
+        echo "  slow under load, $try run(s) alone to finish within 1 s: $unit" >&2
+        continue 2
+      fi
+    done
+    echo "  HANG: over 1 s in each of 3 runs alone: $unit" >&2
+    status=1
+  done < <(find "$2/findings" -name 'slow-unit-*' -newer "$2/started")
+  return "$status"
+}
+
 # One target; prints its line and returns 1 on a finding.
 run_target() {  # target
   local name=$1 work="$build/fuzz-work/$1"
@@ -98,13 +122,17 @@ run_target() {  # target
   prepare_corpus "$name" "$work"
   local limit=(-max_total_time="$seconds")
   [ -n "$runs" ] && limit=(-runs="$runs")
+  ((timeout > 1)) && limit+=(-report_slow_units=1)
   local status=0
   touch "$work/started"
   TMPDIR="$scratch" ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
     UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
-    "$build/bin/fuzz/fuzz_$name" -max_len="${MAX_LEN[$name]}" -timeout=1 -rss_limit_mb=2048 \
+    "$build/bin/fuzz/fuzz_$name" -max_len="${MAX_LEN[$name]}" -timeout="$timeout" -rss_limit_mb=2048 \
     "${limit[@]}" -print_final_stats=1 -artifact_prefix="$work/findings/" "$work/corpus" \
     >"$work/log.txt" 2>&1 || status=$?
+  if ((status == 0 && timeout > 1)); then
+    TMPDIR="$scratch" retime_slow_units "$name" "$work" || status=$?
+  fi
   [ "$scratch" = "$work/tmp" ] || rm -rf "$scratch"
   local executions per_second coverage features corpus_size
   executions=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log.txt" | tail -1)
