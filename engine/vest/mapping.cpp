@@ -70,13 +70,24 @@ std::vector<float> chain_shares(const Skeleton& skeleton) {
   auto mapping = map_humanoid(skeleton);
   if (!mapping) return shares;
   for (const auto& [role, joint] : mapping->roles) shares[size_t(joint)] = chain_share(role);
+  // Joints above the hips (a BVH's joint_Root, a glTF armature node) are no body part: they
+  // keep their pose, so the body turns about the pelvis, not about the floor under it.
+  if (const auto hips = mapping->joint("hips")) {
+    for (int u = skeleton.parents[size_t(*hips)]; u >= 0; u = skeleton.parents[size_t(u)]) shares[size_t(u)] = 0.0f;
+  }
   return shares;
 }
 
 float chain_share(std::string_view role) {
-  if (role == "leftShoulder" || role == "rightShoulder") return 0.2f;  // the clavicle follows the arm a little
+  // Nothing anchors a body in the world: without a pelvis sensor the pelvis turns with the
+  // lowest torso sensor (a rigid lower trunk, as SlimeVR's skeleton without a hip tracker).
+  if (role == "hips") return 1.0f;
+  // Without a shoulder sensor the clavicle stays with the chest (SlimeVR's default too): the
+  // captures' clavicles move 2.6-2.9 deg rms while the upper arm moves 54-60 deg
+  // (docs/vest.md), so any share of the arm's rotation moves it more than it moves.
+  if (role == "leftShoulder" || role == "rightShoulder") return 0.0f;
   if (role == "neck") return 0.4f;
-  return 0.3f;                                                         // chest, upper chest and the rest
+  return 0.3f;  // chest, upper chest and the rest
 }
 
 std::vector<glm::quat> model_rotations(const Skeleton& skeleton, std::span<const glm::quat> local) {
@@ -234,7 +245,7 @@ Status MappingJob::Run() const {
     const glm::quat rest_relative = glm::inverse(base_delta) * global * glm::inverse(rest_model[size_t(joint)]);
     float share = 0;
     for (int u : chain) {
-      share = std::min(0.9f, share + (size_t(u) < chain_shares.size() ? chain_shares[size_t(u)] : 0.3f));
+      share = std::min(1.0f, share + (size_t(u) < chain_shares.size() ? chain_shares[size_t(u)] : 0.3f));
       set_global(skel, local_rotations, model, u, base_delta * glm::slerp(kIdentity, rest_relative, share) * rest_model[size_t(u)]);
     }
     set_global(skel, local_rotations, model, joint, global);

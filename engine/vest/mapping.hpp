@@ -85,9 +85,10 @@ Result<std::vector<glm::quat>> second_pose_rotations(std::string_view pose, std:
                                                      const Skeleton& skeleton);
 
 // Readings -> local joint rotations. Joints of sites overwrite `local_rotations`; the
-// unsensed joints between a sensed site and its nearest sensed ancestor that lead to no other
-// sensed site (neck, shoulder/clavicle) take a share of the site's rotation (docs/vest.md),
-// so the chain bends instead of kinking. Sites with invalid readings keep their joints.
+// unsensed joints between a sensed site and its nearest sensed ancestor (or the skeleton's
+// root) that lead to no other sensed site (hips, neck, shoulder/clavicle) take a share of the
+// site's rotation since calibration (docs/vest.md), so the chain bends instead of kinking.
+// Sites with invalid readings keep their joints.
 struct MappingJob {
   const Skeleton* skeleton = nullptr;
   std::span<const glm::quat> rest_model;  // rest rotations in model space (FK of the rest pose)
@@ -105,9 +106,10 @@ struct MappingJob {
 std::vector<glm::quat> model_rotations(const Skeleton& skeleton, std::span<const glm::quat> local);
 // The rotation about +Y that q's forward (+Z) points along, projected on the floor.
 glm::quat yaw_of(const glm::quat& q);
-// The share of its site's rotation an unsensed joint of this role takes: shoulder (clavicle)
-// 0.2, neck 0.4, any other 0.3; shares add up along a chain (at most 0.9), the site itself
-// is exact.
+// The share of its site's rotation an unsensed joint of this role takes: hips 1 (the pelvis
+// turns with the lowest torso sensor), shoulder (clavicle) 0 (it stays with the chest), neck
+// 0.4, any other 0.3; shares add up along a chain (at most 1), the site itself is exact.
+// chain_shares() also gives 0 to the joints above the hips (containers, no body part).
 float chain_share(std::string_view role);
 std::vector<float> chain_shares(const Skeleton& skeleton);  // per joint, through its humanoid role
 

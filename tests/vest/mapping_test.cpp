@@ -171,6 +171,59 @@ TEST(VestMapping, UnsensedNeckBendsPartWayInsteadOfKinking) {
   EXPECT_LT(rotation_distance_deg(mapped[size_t(head)], model_rotations(performer.skeleton, truth)[size_t(head)]), 0.05f);
 }
 
+// The body bows 30 degrees at the hips with the spine straight: the spine sensor alone must
+// turn the pelvis with it (nothing anchors the pelvis in the world), so the chest, the
+// shoulders and the hands stay where they are on the performer.
+TEST(VestMapping, UnsensedPelvisTurnsWithTheSpineSensor) {
+  const Performer performer(false);
+  const Calibration calibration = performer.calibrate(HeadingMode::North);
+  std::vector<glm::quat> truth = performer.rest();
+  const int spine = performer.sites[0].joint;
+  const int hips = performer.skeleton.parents[size_t(spine)];
+  truth[size_t(hips)] = glm::angleAxis(glm::radians(30.0f), glm::vec3(1, 0, 0)) * truth[size_t(hips)];
+  const std::vector<glm::quat> mapped = performer.map(calibration, performer.read(truth));
+  const std::vector<glm::quat> want = model_rotations(performer.skeleton, truth);
+  EXPECT_LT(rotation_distance_deg(mapped[size_t(hips)], want[size_t(hips)]), 0.05f);
+  const int chest = performer.skeleton.parents[size_t(performer.skeleton.parents[size_t(performer.sites[2].joint)])];
+  EXPECT_LT(rotation_distance_deg(mapped[size_t(chest)], want[size_t(chest)]), 0.05f);
+}
+
+// Joints above the hips (a BVH's joint_Root) are no body part: they keep their pose, so the
+// body turns about the pelvis and not about the floor under it.
+TEST(VestMapping, JointsAboveTheHipsKeepTheirPose) {
+  const Performer performer(false);
+  Skeleton boxed;  // the humanoid under a container joint at the floor
+  boxed.joint_names = {"joint_Root"};
+  boxed.parents = {Skeleton::kNoParent};
+  boxed.rest_local = {Transform{}};
+  for (size_t j = 0; j < performer.skeleton.size(); ++j) {
+    boxed.joint_names.push_back(performer.skeleton.joint_names[j]);
+    boxed.parents.push_back(performer.skeleton.parents[j] + 1);
+    boxed.rest_local.push_back(performer.skeleton.rest_local[j]);
+  }
+  ASSERT_TRUE(boxed.validate().ok());
+  const std::vector<float> shares = chain_shares(boxed);
+  EXPECT_EQ(shares[0], 0.0f) << "the container";
+  EXPECT_EQ(shares[1], 1.0f) << "the hips";
+  EXPECT_EQ(chain_share("rightShoulder"), 0.0f);
+  EXPECT_EQ(chain_share("neck"), 0.4f);
+}
+
+// The arm raised 80 degrees from the T-pose: without a shoulder sensor the clavicle stays with
+// the chest (its documented share is 0), the upper arm takes the whole rotation.
+TEST(VestMapping, UnsensedClavicleStaysWithTheChest) {
+  const Performer performer(false);
+  const Calibration calibration = performer.calibrate(HeadingMode::North);
+  std::vector<glm::quat> truth = performer.rest();
+  const int upper = performer.sites[2].joint;
+  truth[size_t(upper)] = glm::angleAxis(glm::radians(80.0f), glm::vec3(0, 0, -1)) * truth[size_t(upper)];
+  const std::vector<glm::quat> mapped = performer.map(calibration, performer.read(truth));
+  const std::vector<glm::quat> want = model_rotations(performer.skeleton, truth);
+  const int clavicle = performer.skeleton.parents[size_t(upper)];
+  EXPECT_LT(rotation_distance_deg(mapped[size_t(clavicle)], want[size_t(clavicle)]), 0.05f);
+  EXPECT_LT(rotation_distance_deg(mapped[size_t(upper)], want[size_t(upper)]), 0.05f);
+}
+
 TEST(VestMapping, SilentSensorAtCalibrationIsNamedAndNothingIsApplied) {
   const Performer performer(false);
   std::vector<SiteReading> readings = performer.read(performer.rest());
