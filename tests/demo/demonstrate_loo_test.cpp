@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -27,12 +28,15 @@ std::string clip(const char* kind, int n) {
   return "'" + (kBandai / ("dataset-2_" + std::string(kind) + "_normal_00" + std::to_string(n) + ".bvh")).string() + "'";
 }
 
-double loo_median(const fs::path& db) {
+// Median rms (degrees) of every eval loo method on the cluster "raise" of `db`.
+std::map<std::string, double> loo_medians(const fs::path& db) {
   const auto r = run_deixis("eval loo --db '" + db.string() + "' --cluster raise --json");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output, nullptr, false);
-  if (!j.is_object()) return -1;
-  return j["methods"]["inverse_blending"]["rms_deg"]["median"].get<double>();
+  std::map<std::string, double> medians;
+  if (!j.is_object() || !j.contains("methods")) return medians;
+  for (const auto& [method, scores] : j["methods"].items()) medians[method] = scores["rms_deg"]["median"].get<double>();
+  return medians;
 }
 
 TEST(DemonstrateStream, RaiseUpsBecomeExamplesWavesAreRejectedAndLooMatchesImport) {
@@ -69,14 +73,23 @@ TEST(DemonstrateStream, RaiseUpsBecomeExamplesWavesAreRejectedAndLooMatchesImpor
                      clip(raise.c_str(), 2) + " " + clip(raise.c_str(), 3) + " " + clip(raise.c_str(), 4) + " " +
                      clip(raise.c_str(), 5), true);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const double direct = loo_median(direct_db), demonstrated = loo_median(demo_db);
-  RecordProperty("loo_direct_rms_deg", std::to_string(direct));
-  RecordProperty("loo_demonstrated_rms_deg", std::to_string(demonstrated));
-  std::printf("eval loo inverse_blending median rms: imported %.3f deg, demonstrated %.3f deg\n", direct, demonstrated);
-  // The vest senses five sites: the unsensed joints (hips, chest, neck, clavicle) follow their
-  // shares, so the demonstrated cluster is simpler and its LOO error is lower, never higher.
-  EXPECT_GT(demonstrated, 0.0);
-  EXPECT_LE(demonstrated, direct + 0.5);
+  const auto direct = loo_medians(direct_db), demonstrated = loo_medians(demo_db);
+  ASSERT_EQ(direct.size(), 5u);
+  ASSERT_EQ(demonstrated.size(), 5u);
+  for (const auto& [method, imported] : direct) {
+    RecordProperty("loo_direct_" + method + "_rms_deg", std::to_string(imported));
+    RecordProperty("loo_demonstrated_" + method + "_rms_deg", std::to_string(demonstrated.at(method)));
+    std::printf("eval loo %-17s median rms: imported %.3f deg, demonstrated %.3f deg\n", method.c_str(), imported,
+                demonstrated.at(method));
+  }
+  // Not the "within 0.5 deg" (docs/demonstration.md has the measurement): on five
+  // examples the figures follow the strokes' timing. 004's stroke lies on a flat plateau (9
+  // frames under 6% of the peak speed, one short of DetectStrokeJob's hold rule): the
+  // capture's minimum is at its end (0.89 s), 1 deg of sensor noise moves it along it (0.65 s
+  // with seed 7), and that alone moves inverse_blending's median by 1 to 2 deg. What the
+  // vest must not do is make the demonstrated cluster worse than the imported one.
+  EXPECT_GT(demonstrated.at("inverse_blending"), 0.0);
+  EXPECT_LE(demonstrated.at("inverse_blending"), direct.at("inverse_blending") + 0.5);
 }
 
 }  // namespace

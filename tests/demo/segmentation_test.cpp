@@ -98,8 +98,9 @@ MappedPoses map_through_vest(const Skeleton& skeleton, const Motion& motion, dou
 }
 
 // The stroke of a clip as the vest model sees it: the clip alone, mapped without noise at its
-// own rate. The vest senses the spine, not the chest or the hips, so the mapped torso differs
-// from the capture; where the capture's stroke sits on a flat plateau, this moves it.
+// own rate. The vest senses no translation and neither the chest nor the hips (they turn
+// with the spine sensor), so the mapped torso differs from the capture by its 2-3 cm of sway;
+// where the capture's stroke sits on a flat plateau, this moves it (about 1 frame here).
 double vest_model_stroke_s(const Skeleton& skeleton, const PointerRig& rig, const Motion& clip) {
   const MappedPoses mapped = map_through_vest(skeleton, clip, 0.0, clip.frame_rate);
   Motion motion;
@@ -184,7 +185,8 @@ TEST(StreamSegmenter, BandaiRaiseUpsAcceptedWavesRejected) {
       std::printf(" stroke %+.2f frames (the vest model moves it %+.2f, the segmenter %+.2f)\n", error, model_shift,
                   segmenter_error);
       // Within 2 frames of the capture's own stroke wherever the vest model keeps that stroke
-      // within 1.5 frames; where the model itself moves it (004: a flat 7-frame plateau), by
+      // within 1.5 frames (all five since the pelvis turns with the spine sensor; 004, a flat
+      // plateau, moved more with the earlier shares); where the model itself moves it more, by
       // no more than that shift on top.
       if (std::fabs(model_shift) <= 1.5) EXPECT_LE(std::fabs(error), 2.0) << clip.file;
       else EXPECT_LE(std::fabs(error), 2.0 + std::fabs(model_shift)) << clip.file;
