@@ -84,7 +84,7 @@ TEST(DemonstrateStream, RaiseUpsBecomeExamplesWavesAreRejectedAndLooMatchesImpor
   }
   // Not the "within 0.5 deg" (docs/demonstration.md has the measurement): on five
   // examples the figures follow the strokes' timing. 004's stroke lies on a flat plateau (9
-  // frames under 6% of the peak speed, one short of DetectStrokeJob's hold rule): the
+  // frames within 5% of the speed range, one short of DetectStrokeJob's hold rule): the
   // capture's minimum is at its end (0.89 s), 1 deg of sensor noise moves it along it (0.65 s
   // with seed 7), and that alone moves inverse_blending's median by 1 to 2 deg. What the
   // vest must not do is make the demonstrated cluster worse than the imported one.
