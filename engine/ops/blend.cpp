@@ -162,6 +162,7 @@ dx_blend_inverse_args BlendClient::args_for(const BlendRequest& request) const {
   args.cluster = cluster_;
   args.turn = !request.turn ? DX_BLEND_TURN_OFF : request.turn_back ? DX_BLEND_TURN_AUTO : DX_BLEND_TURN_STAY;
   args.gaze = request.gaze ? DX_BLEND_GAZE_ON : DX_BLEND_GAZE_OFF;
+  args.ik_limits = request.ik_limits ? &*request.ik_limits : nullptr;  // lives as long as the request
   return args;
 }
 

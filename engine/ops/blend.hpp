@@ -4,6 +4,7 @@
 //   dx::ops::BlendClient client(host, "point", source);      // marshals and prepares the cluster once
 //   dx::Result<dx::ops::BlendOutcome> r = client.solve({.target = p});
 //   dx::Result<std::vector<dx::ops::LooScores>> s = dx::ops::run_loo(host, "eval loo", source, d, ik);
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,6 +38,9 @@ struct BlendRequest {
                                     // coverage checks such as `demonstrate --target` keep their meaning)
   bool turn_back = true;            // and back after the stroke
   bool gaze = true;                 // the head looks at the target around the stroke
+  // blend.inverse version 5 and later: the character's arm limits for ik.arm (struct_size set);
+  // empty: the humanoid table. Not used with IkChoice::NoLimits.
+  std::optional<dx_ik_limits> ik_limits;
 };
 
 struct BlendIteration {

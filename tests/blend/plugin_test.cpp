@@ -228,7 +228,7 @@ TEST(BlendInverseOperation, Version4TurnsAndLooksAndOlderCallersGetNeither) {
   c.args.target = {behind.x, behind.y, behind.z};
   const size_t frames = c.data.motions[0].frame_count(), joints = c.data.skeleton.size();
   auto host = host_with({"inverse_blending", "ik"});
-  ASSERT_EQ(host->find_operation("blend.inverse")->version, 4u);
+  ASSERT_GE(host->find_operation("blend.inverse")->version, 4u);
 
   AbiResults v4(frames, joints);
   ASSERT_TRUE(host->invoke("blend.inverse", &c.args, &v4.results).ok());
@@ -261,6 +261,97 @@ TEST(BlendInverseOperation, Version4TurnsAndLooksAndOlderCallersGetNeither) {
   const Status s = host->invoke("blend.inverse", &args, &bad.results);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("gaze 9"), std::string::npos) << s.message();
+}
+
+// Version 5: the character's arm limits (args.ik_limits) reach ik.arm; NULL is the humanoid table.
+dx_ik_limits abi_limits(const ArmLimits& l) {
+  return {sizeof(dx_ik_limits), l.enabled ? 1u : 0u, l.shoulder_swing_max_deg, l.shoulder_swing_forward_deg,
+          l.shoulder_swing_up_deg, l.shoulder_twist_min_deg, l.shoulder_twist_max_deg, l.elbow_flexion_min_deg,
+          l.elbow_flexion_max_deg, l.wrist_swing_max_deg, l.wrist_twist_min_deg, l.wrist_twist_max_deg};
+}
+
+// Every range 1 deg wide (ik.arm widens them to hold the blend itself, not the correction).
+dx_ik_limits stiff_limits() {
+  ArmLimits stiff;
+  stiff.shoulder_swing_max_deg = stiff.wrist_swing_max_deg = 1.0f;
+  stiff.shoulder_swing_forward_deg = stiff.shoulder_swing_up_deg = 0.0f;
+  stiff.shoulder_twist_min_deg = stiff.wrist_twist_min_deg = -0.5f;
+  stiff.shoulder_twist_max_deg = stiff.wrist_twist_max_deg = 0.5f;
+  stiff.elbow_flexion_min_deg = 0.0f;
+  stiff.elbow_flexion_max_deg = 1.0f;
+  return abi_limits(stiff);
+}
+
+bool same_motion(const AbiResults& a, const AbiResults& b) {
+  return std::memcmp(a.rotations.data(), b.rotations.data(), a.rotations.size() * sizeof(dx_quat)) == 0;
+}
+
+TEST(BlendInverseOperation, Version5PassesTheCharactersLimitsToIkArm) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  AbiCluster c;
+  const glm::vec3 target = target_of(c);
+  c.args.target = {target.x, target.y, target.z};
+  const size_t frames = c.data.motions[0].frame_count(), joints = c.data.skeleton.size();
+  auto host = host_with({"inverse_blending", "ik"});
+  ASSERT_GE(host->find_operation("blend.inverse")->version, 5u);
+  auto solve_with = [&](const dx_blend_inverse_args& args, AbiResults& out) {
+    const Status s = host->invoke("blend.inverse", &args, &out.results);
+    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_EQ(out.results.status, DX_BLEND_OK) << out.results.reason;
+  };
+  AbiResults table(frames, joints), unlimited(frames, joints);
+  solve_with(c.args, table);  // ik_limits NULL: the humanoid table
+  dx_blend_inverse_args args = c.args;
+  args.ik_solver = DX_BLEND_IK_NOLIMITS;
+  solve_with(args, unlimited);
+
+  // The humanoid table given explicitly is the default, bit for bit; limits switched off are NOLIMITS.
+  const dx_ik_limits humanoid = abi_limits(ArmLimits::humanoid()), off = abi_limits(ArmLimits::unlimited());
+  AbiResults explicit_table(frames, joints), switched_off(frames, joints);
+  args = c.args;
+  args.ik_limits = &humanoid;
+  solve_with(args, explicit_table);
+  EXPECT_TRUE(same_motion(explicit_table, table));
+  args.ik_limits = &off;
+  solve_with(args, switched_off);
+  EXPECT_TRUE(same_motion(switched_off, unlimited));
+
+  // A stiff character: the arm cannot follow the correction the table allows, so the motion
+  // differs from the table's.
+  const dx_ik_limits stiff = stiff_limits();
+  args.ik_limits = &stiff;
+  AbiResults limited(frames, joints);
+  ASSERT_TRUE(host->invoke("blend.inverse", &args, &limited.results).ok());
+  EXPECT_FALSE(same_motion(limited, table)) << "the character's limits did not reach ik.arm";
+  args.ik_solver = DX_BLEND_IK_NOLIMITS;  // NOLIMITS never reads them
+  AbiResults ignored(frames, joints);
+  solve_with(args, ignored);
+  EXPECT_TRUE(same_motion(ignored, unlimited));
+
+  // A version-4 caller's struct ends before ik_limits: never read (here it points at garbage).
+  args = c.args;
+  args.struct_size = DX_BLEND_INVERSE_ARGS_V4_SIZE;
+  args.ik_limits = reinterpret_cast<const dx_ik_limits*>(&frames);
+  AbiResults v4(frames, joints);
+  solve_with(args, v4);
+  EXPECT_TRUE(same_motion(v4, table));
+
+  // Bad limits are refused with a reason naming the field.
+  dx_ik_limits small = humanoid;
+  small.struct_size = 8;
+  args = c.args;
+  args.ik_limits = &small;
+  AbiResults bad(frames, joints);
+  Status s = host->invoke("blend.inverse", &args, &bad.results);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("args.ik_limits: struct_size 8"), std::string::npos) << s.message();
+  dx_ik_limits reversed = humanoid;
+  reversed.elbow_flexion_min_deg = 120.0f;
+  reversed.elbow_flexion_max_deg = 30.0f;
+  args.ik_limits = &reversed;
+  s = host->invoke("blend.inverse", &args, &bad.results);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("elbow_flexion"), std::string::npos) << s.message();
 }
 
 // blend.prepare / blend.release and blend.inverse's `cluster` handle (version 3).
@@ -501,6 +592,29 @@ TEST(BlendClient, PreparesOnceAndSolvesLikeTheCopyPath) {
           << "rotation " << k;
     }
   }
+}
+
+// BlendRequest::ik_limits reaches ik.arm through the client (blend.inverse version 5).
+TEST(BlendClient, PassesTheCharactersLimits) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  auto host = host_with({"inverse_blending", "ik"});
+  const auto data = test::make_cluster(8);
+  const auto source = source_of(data);
+  AbiCluster c;
+  const ops::BlendClient client(*host, "test", *source);
+  ops::BlendRequest request{.target = target_of(c)};
+  auto table = client.solve(request);
+  request.ik_limits = abi_limits(ArmLimits::humanoid());
+  auto explicit_table = client.solve(request);
+  request.ik_limits = stiff_limits();
+  auto stiff = client.solve(request);
+  ASSERT_TRUE(table.ok() && explicit_table.ok() && stiff.ok());
+  EXPECT_TRUE(table->motion.rotations == explicit_table->motion.rotations);
+  EXPECT_FALSE(table->motion.rotations == stiff->motion.rotations);
+  request.ik_limits->struct_size = 4;
+  auto bad = client.solve(request);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("args.ik_limits: struct_size 4"), std::string::npos) << bad.error().message;
 }
 
 // A plugin whose blend.inverse predates version 3 (no blend.prepare): the client passes the

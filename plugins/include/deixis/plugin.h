@@ -467,10 +467,15 @@ typedef struct dx_blend_inverse_args {
   /* since 4 */
   uint32_t turn;                  /* DX_BLEND_TURN_* */
   uint32_t gaze;                  /* DX_BLEND_GAZE_* */
+  /* since 5 */
+  const dx_ik_limits* ik_limits;  /* the character's arm limits (their own struct_size, at least
+                                   * sizeof(dx_ik_limits)) for ik.arm; NULL: the humanoid table.
+                                   * Not read with DX_BLEND_IK_NOLIMITS. */
 } dx_blend_inverse_args;
 #define DX_BLEND_INVERSE_ARGS_V1_SIZE offsetof(dx_blend_inverse_args, ik_solver)
 #define DX_BLEND_INVERSE_ARGS_V2_SIZE offsetof(dx_blend_inverse_args, cluster)
 #define DX_BLEND_INVERSE_ARGS_V3_SIZE offsetof(dx_blend_inverse_args, turn)
+#define DX_BLEND_INVERSE_ARGS_V4_SIZE offsetof(dx_blend_inverse_args, ik_limits)
 
 typedef struct dx_blend_inverse_results {
   uint32_t struct_size;

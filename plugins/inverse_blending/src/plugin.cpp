@@ -151,11 +151,19 @@ constexpr uint32_t kIkArmVersion = 2;
 
 // "ik.arm" as an ArmIkSolver: the reference (blended) posture's swivel and elbow bend, the
 // humanoid limits or none. The skeleton view must outlive the solver (it lives for the call).
-ArmIkSolver abi_ik_solver(const dx_operation_desc& op, const dx_skeleton_view& skeleton, bool limits) {
+// `character`: the caller's arm limits (copied), or null for the humanoid table.
+ArmIkSolver abi_ik_solver(const dx_operation_desc& op, const dx_skeleton_view& skeleton, bool limits,
+                          const dx_ik_limits* character = nullptr) {
   auto none = std::make_shared<dx_ik_limits>();
   none->struct_size = sizeof(dx_ik_limits);
   none->enabled = 0;
-  return [op, skeleton, none, limits](const ArmIkRequest& request) {
+  std::shared_ptr<const dx_ik_limits> own;
+  if (character) {
+    auto copy = std::make_shared<dx_ik_limits>(*character);
+    copy->struct_size = sizeof(dx_ik_limits);  // the fields this plugin knows, as ik.arm reads them
+    own = std::move(copy);
+  }
+  return [op, skeleton, none, own, limits](const ArmIkRequest& request) {
     std::vector<dx_quat> local(request.local_rotations.size());
     for (size_t j = 0; j < local.size(); ++j) local[j] = to_dx(request.local_rotations[j]);
     dx_ik_arm_args args{};
@@ -178,7 +186,7 @@ ArmIkSolver abi_ik_solver(const dx_operation_desc& op, const dx_skeleton_view& s
     args.keep_reference_swivel = 1;
     args.elbow_hinge = DX_IK_HINGE_REFERENCE;
     args.widen_limits_to_reference = 1;  // the blend of real examples is a posture the body takes
-    args.limits = limits && !request.unlimited ? nullptr : none.get();
+    args.limits = limits && !request.unlimited ? own.get() : none.get();
     dx_ik_arm_result result{};
     result.struct_size = sizeof(result);
     char error[256] = "";
@@ -193,8 +201,18 @@ ArmIkSolver abi_ik_solver(const dx_operation_desc& op, const dx_skeleton_view& s
 
 // The arm IK for args.ik_solver: always the operation "ik.arm" of the ik plugin (this plugin
 // has no solver of its own); `operation` names the caller in the error.
+// args.ik_limits (since 5) must hold every field this plugin copies; the values themselves are
+// ik.arm's to check (ArmLimits::validate, its error names the field and comes back prefixed).
+dx_result check_limits(const dx_ik_limits& l, std::string& error) {
+  if (l.struct_size >= sizeof(dx_ik_limits)) return DX_OK;
+  return error = "args.ik_limits: struct_size " + std::to_string(l.struct_size) + " is smaller than " +
+                 std::to_string(sizeof(dx_ik_limits)),
+         DX_INVALID_ARGUMENT;
+}
+
 dx_result choose_ik(const PluginState& state, const char* operation, uint32_t ik_solver,
-                    const dx_skeleton_view& skeleton, ArmIkSolver& out, std::string& error) {
+                    const dx_skeleton_view& skeleton, ArmIkSolver& out, std::string& error,
+                    const dx_ik_limits* limits = nullptr) {
   if (ik_solver != DX_BLEND_IK_BUILTIN && ik_solver != DX_BLEND_IK_LIMITS && ik_solver != DX_BLEND_IK_NOLIMITS)
     return error = "ik_solver " + std::to_string(ik_solver) + " is not DX_BLEND_IK_BUILTIN, _LIMITS or _NOLIMITS",
            DX_INVALID_ARGUMENT;
@@ -210,7 +228,9 @@ dx_result choose_ik(const PluginState& state, const char* operation, uint32_t ik
            DX_NOT_FOUND;
   // One IK, with joint limits by default: DX_BLEND_IK_BUILTIN (0) is ik.arm with the humanoid
   // table widened to the blend, as DX_BLEND_IK_LIMITS; only _NOLIMITS switches them off.
-  out = abi_ik_solver(ik, skeleton, ik_solver != DX_BLEND_IK_NOLIMITS);
+  if (limits && ik_solver != DX_BLEND_IK_NOLIMITS)
+    if (dx_result r = check_limits(*limits, error); r != DX_OK) return r;
+  out = abi_ik_solver(ik, skeleton, ik_solver != DX_BLEND_IK_NOLIMITS, limits);
   return DX_OK;
 }
 
@@ -250,7 +270,7 @@ void write_v2(const dx::blend::PreparedCluster& cluster, const dx::blend::SolveR
 
 // Since version 4: turning and gaze (args.turn, args.gaze); older callers get neither, as before.
 dx_result turn_and_gaze(const dx_blend_inverse_args& args, dx::blend::SolveOptions& options, std::string& error) {
-  const bool v4_args = args.struct_size >= sizeof(dx_blend_inverse_args);
+  const bool v4_args = args.struct_size >= DX_BLEND_INVERSE_ARGS_V4_SIZE;
   options.turn.enabled = false;
   options.gaze.enabled = false;
   if (!v4_args) return DX_OK;
@@ -277,7 +297,7 @@ void write_v4(const dx::blend::SolveResult& r, dx_blend_inverse_results& results
 
 struct BlendInverse {
   static constexpr const char* name = "blend.inverse";
-  static constexpr uint32_t version = 4;
+  static constexpr uint32_t version = 5;
   static constexpr size_t min_args_size = DX_BLEND_INVERSE_ARGS_V1_SIZE;
   static constexpr size_t min_results_size = DX_BLEND_INVERSE_RESULTS_V1_SIZE;
   using Args = dx_blend_inverse_args;
@@ -315,7 +335,8 @@ struct BlendInverse {
     options.origin = args.origin == 1 ? dx::blend::ConeOrigin::Eyes : dx::blend::ConeOrigin::Shoulder;
     if (dx_result r = turn_and_gaze(args, options, error); r != DX_OK) return r;
     const uint32_t ik_solver = v2_args ? args.ik_solver : DX_BLEND_IK_BUILTIN;
-    if (dx_result r = choose_ik(state, name, ik_solver, skeleton, options.ik, error); r != DX_OK) return r;
+    const dx_ik_limits* limits = args.struct_size >= sizeof(Args) ? args.ik_limits : nullptr;  // since 5
+    if (dx_result r = choose_ik(state, name, ik_solver, skeleton, options.ik, error, limits); r != DX_OK) return r;
     dx_motion_buffer& out = results.motion;
     const size_t frames = prepared.frame_count;
     if (out.frame_capacity < frames || out.joint_count != skeleton.joint_count || !out.rotations ||
