@@ -2,8 +2,7 @@
 
 #include <filesystem>
 
-#include "deixis/asset/content_root.hpp"
-#include "deixis/asset/gltf_import.hpp"
+#include "deixis/asset/prop_path.hpp"
 
 namespace dx::editor {
 namespace {
@@ -34,22 +33,6 @@ std::string rebase(const std::string& path, const fs::path& from_folder, const f
 fs::path folder_of(const std::string& file) { return fs::absolute(file).parent_path().lexically_normal(); }
 
 }  // namespace
-
-Result<std::string> prop_path_for(const std::string& scenario_file, const std::string& field, const std::string& file) {
-  if (file.empty()) return make_error("{}: give the path of a .glb or .gltf file", field);
-  const fs::path prop = fs::absolute(file).lexically_normal();
-  const fs::path relative = prop.lexically_relative(folder_of(scenario_file));
-  if (relative.empty() || !check_content_path(scenario_file, field, relative.generic_string()))
-    return make_error("{} {}: outside the scenario's content folder {}; copy the prop into it (paths are stored "
-                      "relative to the scenario file)", field, file, content_root_of(scenario_file));
-  if (!fs::is_regular_file(prop)) return make_error("{} {}: no such file", field, file);
-  GltfImportOptions options;
-  options.load_animations = false;
-  options.decode_images = false;
-  if (auto loaded = load_gltf(prop.string(), options); !loaded)
-    return make_error("{} {}: cannot be loaded as a prop: {}", field, file, loaded.error().message);
-  return relative.generic_string();
-}
 
 Result<EditSession> EditSession::open(const std::string& path) {
   auto scenario = load_scenario(path);

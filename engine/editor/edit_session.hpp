@@ -110,9 +110,4 @@ class EditSession {
 // `stem`, else stem_2, stem_3, ...: the first that `taken` refuses.
 std::string first_free_name(const std::string& stem, const std::function<bool(const std::string&)>& taken);
 
-// A prop's path as a scenario at `scenario_file` stores it: relative to the scenario's folder,
-// inside its content folder (content_root.hpp), a file that loads as glTF. `field` names the
-// input in errors.
-Result<std::string> prop_path_for(const std::string& scenario_file, const std::string& field, const std::string& file);
-
 }  // namespace dx::editor

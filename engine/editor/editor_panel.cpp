@@ -3,6 +3,7 @@
 // gesture: a field's drag merges under one key from its activation).
 #include <filesystem>
 
+#include "deixis/asset/prop_path.hpp"
 #include "deixis/runtime/ui_trace.hpp"
 #include "editor_feature_impl.hpp"
 

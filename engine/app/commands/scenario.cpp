@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "deixis/app/command.hpp"
-#include "deixis/asset/content_root.hpp"
 #include "deixis/asset/gltf_import.hpp"
+#include "deixis/asset/prop_path.hpp"
 #include "deixis/asset/scenario.hpp"
 
 namespace dx::app {
@@ -113,34 +113,13 @@ void add_edit_options(CLI::App* command, ObjectEdits& e) {
   command->add_flag("--not-selectable", e.not_selectable, "Scenery, never a target");
 }
 
-// ---- Props --------------------------------------------------------------------------------
-
-// The prop's path relative to the scenario's folder; a prop outside the scenario's content
-// folder (content_root.hpp) is refused, as the loader would refuse it, so that a scenario
-// folder can be moved or shared as a whole.
-Result<std::string> prop_path(const std::string& scenario_file, const std::string& model) {
-  const fs::path folder = fs::absolute(scenario_file).parent_path().lexically_normal();
-  const fs::path prop = fs::absolute(model).lexically_normal();
-  const fs::path relative = prop.lexically_relative(folder);
-  if (relative.empty() || !check_content_path(scenario_file, "--model", relative.generic_string()))
-    return make_error("--model {}: outside the scenario's content folder {}; copy the prop into it (paths are stored "
-                      "relative to the scenario file)", model, content_root_of(scenario_file));
-  if (!fs::is_regular_file(prop)) return make_error("--model {}: no such file", model);
-  GltfImportOptions options;
-  options.load_animations = false;
-  options.decode_images = false;
-  if (auto loaded = load_gltf(prop.string(), options); !loaded)
-    return make_error("--model {}: cannot be loaded as a prop: {}", model, loaded.error().message);
-  return relative.generic_string();
-}
-
 // ---- Edits --------------------------------------------------------------------------------
 
 std::optional<Failure> apply_shape(const ObjectEdits& e, const std::string& file, ScenarioObject& o) {
   if (!e.model.empty() && !e.shape.empty()) return usage("give --model FILE or --shape NAME, not both");
   if (!e.model.empty()) {
     if (!e.size.empty()) return usage("--size is for primitives; scale a prop with --scale");
-    auto relative = prop_path(file, e.model);
+    auto relative = prop_path_for(file, "--model", e.model);  // the editor's check too
     if (!relative) return failed(relative.error().message);
     o.shape = ScenarioShape::kMesh;
     o.mesh = *relative;
