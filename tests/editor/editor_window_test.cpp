@@ -1,6 +1,7 @@
 // The editor in a real window under Xvfb, driven by real X input events (xdotool, XTEST), as
 // issue 12 asks: click an object, drag its X arrow, undo, redo, save with Ctrl+S; the saved file
-// has the moved position and nothing else changed, and the last frame shows the handles.
+// has the moved position and nothing else changed, and the last frame shows the handles; drag a
+// tilted object's X ring; the unsaved-changes prompt's three answers.
 // Where to click comes from the test's own projection of the scenario's camera (the editor's
 // ViewProjection) and from the editor's debug trace (DEIXIS_UI_TRACE: handle positions, the
 // selection, the drag); outcomes from the file the editor saved and the --screenshot it wrote.
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "deixis/asset/scenario.hpp"
@@ -63,12 +65,17 @@ class EditorWindow : public ::testing::Test {
     auto room = load_scenario(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
     ASSERT_TRUE(room) << room.error().message;
     room->character.model = fs::canonical(fs::path(DEIXIS_SOURCE_DIR) / "content/characters/trainer.glb").string();
-    ASSERT_TRUE(save_scenario(file().string(), *room));
+    ASSERT_NO_FATAL_FAILURE(write_room(*room));
+    ASSERT_NO_FATAL_FAILURE(start_xvfb());
+    trace_ = std::make_unique<UiTrace>(dir_ / "ui_trace.txt");
+  }
+
+  // Saves `room` as the file the editor opens, and keeps what the loader reads back of it.
+  void write_room(const Scenario& room) {
+    ASSERT_TRUE(save_scenario(file().string(), room));
     auto copy = load_scenario(file().string());
     ASSERT_TRUE(copy) << copy.error().message;
     original_ = *copy;
-    ASSERT_NO_FATAL_FAILURE(start_xvfb());
-    trace_ = std::make_unique<UiTrace>(dir_ / "ui_trace.txt");
   }
 
   void start_xvfb() {
@@ -134,40 +141,82 @@ class EditorWindow : public ::testing::Test {
     return seen && released;
   }
 
+  // The window's view before any orbit: the scenario's default camera.
+  editor::ViewProjection default_view() const {
+    const ScenarioCamera* camera = original_.camera("default");
+    EXPECT_NE(camera, nullptr);
+    render::Camera view_camera;
+    if (camera) {
+      view_camera.position = camera->position;
+      view_camera.target = camera->target;
+      view_camera.fov_y_deg = camera->fov_deg;
+    }
+    return editor::ViewProjection::of(view_camera, {float(kWidth), float(kHeight)});
+  }
+
   // Clicks the object's centre where the scenario's default camera shows it (the test's own
   // projection) and waits until the editor selected it.
   void select_by_click(const ScenarioObject& object) {
-    const ScenarioCamera* camera = original_.camera("default");
-    ASSERT_NE(camera, nullptr);
-    render::Camera view_camera;
-    view_camera.position = camera->position;
-    view_camera.target = camera->target;
-    view_camera.fov_y_deg = camera->fov_deg;
-    const auto view = editor::ViewProjection::of(view_camera, {float(kWidth), float(kHeight)});
-    const std::optional<glm::vec2> at = view.to_screen(object.transform.position);
+    const std::optional<glm::vec2> at = default_view().to_screen(object.transform.position);
     ASSERT_TRUE(at);
     ASSERT_TRUE(input_->click(window_, int(at->x), int(at->y))) << input_->output();
     ASSERT_TRUE(shows("edit_selection", object.name)) << "clicked at " << at->x << "," << at->y << "\n" << context();
   }
 
-  // Presses on the X arrow, moves right in steps (each seen by a frame), releases.
+  // Presses on handle `handle` at `path[0]`, moves through the rest of `path` (each step seen by
+  // a frame as a change of the traced state `changes`, whose values go to `seen`), releases.
+  void drag_handle(const std::string& handle, const std::vector<glm::vec2>& path, const std::string& changes,
+                   std::vector<std::string>* seen = nullptr) {
+    const glm::vec2 grab = path.front();
+    ASSERT_TRUE(input_->move_pointer(window_, int(std::lround(grab.x)), int(std::lround(grab.y)))) << input_->output();
+    ASSERT_TRUE(shows("edit_hover", handle)) << "the pointer at " << grab.x << "," << grab.y << "\n" << context();
+    ASSERT_TRUE(xdotool("mousedown 1"));
+    ASSERT_TRUE(shows("edit_drag", handle)) << context();
+    for (size_t step = 1; step < path.size(); ++step) {
+      const std::string before = trace_->state(changes);
+      ASSERT_TRUE(input_->move_pointer(window_, int(std::lround(path[step].x)), int(std::lround(path[step].y))));
+      ASSERT_TRUE(wait_until([&] { return trace_->state(changes) != before; }, kTimeout)) << context();
+      if (seen) seen->push_back(trace_->state(changes));
+    }
+    ASSERT_TRUE(xdotool("mouseup 1"));
+    ASSERT_TRUE(logged("edit drag end " + handle)) << context();
+    ASSERT_TRUE(shows("edit_drag", "none")) << context();
+  }
+
+  // Presses on the X arrow, moves right in 4 steps, releases.
   void drag_x_arrow(float pixels) {
     ASSERT_TRUE(wait_until([&] { return !trace_->state("handle_move_x").empty(); }, kTimeout)) << context();
     const glm::vec2 grab = parse_point(trace_->state("handle_move_x"));
-    ASSERT_TRUE(input_->move_pointer(window_, int(grab.x), int(grab.y))) << input_->output();
-    ASSERT_TRUE(shows("edit_hover", "move_x")) << "the pointer at " << grab.x << "," << grab.y << "\n" << context();
-    ASSERT_TRUE(xdotool("mousedown 1"));
-    ASSERT_TRUE(shows("edit_drag", "move_x")) << context();
-    const std::string start = trace_->state("edit_position");
-    for (int step = 1; step <= 4; ++step) {
-      const std::string before = trace_->state("edit_position");
-      ASSERT_TRUE(input_->move_pointer(window_, int(grab.x + pixels * float(step) / 4.0f), int(grab.y)));
-      ASSERT_TRUE(wait_until([&] { return trace_->state("edit_position") != before; }, kTimeout)) << context();
-    }
-    ASSERT_TRUE(xdotool("mouseup 1"));
-    ASSERT_TRUE(logged("edit drag end move_x")) << context();
-    ASSERT_TRUE(shows("edit_drag", "none")) << context();
+    std::vector<glm::vec2> path;
+    for (int step = 0; step <= 4; ++step) path.push_back(grab + glm::vec2(pixels * float(step) / 4.0f, 0.0f));
+    drag_handle("move_x", path, "edit_position");
   }
+
+  // Selects kObject, moves it 60 pixels along X, presses Escape: the prompt opens and the run
+  // goes on. `moved`: the position the trace shows after the move.
+  void open_prompt_after_a_move(std::string& moved) {
+    ASSERT_NO_FATAL_FAILURE(start_editor());
+    const ScenarioObject* object = original_.object(kObject);
+    ASSERT_NE(object, nullptr);
+    ASSERT_NO_FATAL_FAILURE(select_by_click(*object));
+    ASSERT_NO_FATAL_FAILURE(drag_x_arrow(60.0f));
+    ASSERT_EQ(trace_->state("edit_dirty"), "yes");
+    moved = trace_->state("edit_position");
+    ASSERT_TRUE(input_->key_down("Escape"));
+    const bool asked = shows("edit_prompt", "open");
+    input_->key_up("Escape");
+    ASSERT_TRUE(asked) << context();
+    ASSERT_TRUE(deixis_->running()) << "closed with unsaved changes\n" << context();
+  }
+
+  // Clicks the traced button `name` (the prompt's) once it is drawn.
+  void click_button(const std::string& name) {
+    ASSERT_TRUE(wait_until([&] { return trace_->rect(name).has_value(); }, kTimeout)) << context();
+    const auto button = *trace_->rect(name);
+    ASSERT_TRUE(input_->click(window_, button.centre_x(), button.centre_y())) << input_->output();
+  }
+
+  std::optional<int> exit_status() { return deixis_->wait_exit(kTimeout); }
 
   Scenario original_;
   fs::path dir_;
@@ -234,25 +283,118 @@ TEST_F(EditorWindow, ClickDragUndoRedoSaveMovesOnlyThatObject) {
 // Escape with an unsaved move opens the prompt instead of closing; Quit without saving leaves
 // the file's bytes as they were.
 TEST_F(EditorWindow, EscapeWithUnsavedChangesAsksFirst) {
-  ASSERT_NO_FATAL_FAILURE(start_editor());
   const std::string bytes_before = run_command("cat " + file().string()).output;
-  const ScenarioObject* object = original_.object(kObject);
-  ASSERT_NE(object, nullptr);
-  ASSERT_NO_FATAL_FAILURE(select_by_click(*object));
-  ASSERT_NO_FATAL_FAILURE(drag_x_arrow(60.0f));
-  ASSERT_EQ(trace_->state("edit_dirty"), "yes");
-  ASSERT_TRUE(input_->key_down("Escape"));
-  const bool asked = shows("edit_prompt", "open");
-  input_->key_up("Escape");
-  ASSERT_TRUE(asked) << context();
-  ASSERT_TRUE(deixis_->running()) << "closed with unsaved changes\n" << context();
-  ASSERT_TRUE(wait_until([&] { return trace_->rect("edit_quit_button").has_value(); }, kTimeout)) << context();
-  const auto quit = *trace_->rect("edit_quit_button");
-  ASSERT_TRUE(input_->click(window_, quit.centre_x(), quit.centre_y())) << input_->output();
-  const std::optional<int> status = deixis_->wait_exit(kTimeout);
+  std::string moved;
+  ASSERT_NO_FATAL_FAILURE(open_prompt_after_a_move(moved));
+  ASSERT_NO_FATAL_FAILURE(click_button("edit_quit_button"));
+  const std::optional<int> status = exit_status();
   ASSERT_TRUE(status.has_value()) << "Quit without saving did not end the run\n" << context();
   EXPECT_EQ(*status, 0) << context();
   EXPECT_EQ(run_command("cat " + file().string()).output, bytes_before) << "the file was written";
+}
+
+// Cancel closes the prompt and keeps the run and the edit: the move is still there to undo, and
+// then Escape closes at once (nothing unsaved).
+TEST_F(EditorWindow, CancelInThePromptKeepsEditing) {
+  const std::string bytes_before = run_command("cat " + file().string()).output;
+  std::string moved;
+  ASSERT_NO_FATAL_FAILURE(open_prompt_after_a_move(moved));
+  ASSERT_NO_FATAL_FAILURE(click_button("edit_cancel_button"));
+  ASSERT_TRUE(shows("edit_prompt", "closed")) << context();
+  EXPECT_TRUE(deixis_->running()) << "Cancel ended the run\n" << context();
+  EXPECT_EQ(trace_->state("edit_dirty"), "yes");
+  EXPECT_EQ(trace_->state("edit_position"), moved);
+  ASSERT_TRUE(ctrl_press('z', "edit undo key done")) << "the editor no longer takes keys\n" << context();
+  EXPECT_EQ(parse_vec3(trace_->state("edit_position")), original_.object(kObject)->transform.position);
+  ASSERT_TRUE(shows("edit_dirty", "no")) << context();
+  EXPECT_EQ(end_with_escape(*input_, *deixis_, kTimeout), "");
+  EXPECT_EQ(run_command("cat " + file().string()).output, bytes_before) << "the file was written";
+}
+
+// Save and quit writes the file and exits 0; `deixis scenario list --json` reads the moved
+// position from it.
+TEST_F(EditorWindow, SaveAndQuitInThePromptWritesTheFile) {
+  std::string moved_text;
+  ASSERT_NO_FATAL_FAILURE(open_prompt_after_a_move(moved_text));
+  ASSERT_NO_FATAL_FAILURE(click_button("edit_save_quit_button"));
+  const std::optional<int> status = exit_status();
+  ASSERT_TRUE(status.has_value()) << "Save and quit did not end the run\n" << context();
+  EXPECT_EQ(*status, 0) << context();
+  const CommandResult listed = run_command(std::string(DEIXIS_BIN_DIR) + "/deixis scenario list --json " + file().string());
+  ASSERT_EQ(listed.exit_code, 0) << listed.output;
+  const nlohmann::json list = nlohmann::json::parse(listed.output, nullptr, false);
+  ASSERT_TRUE(list.is_object()) << listed.output;
+  const glm::vec3 moved = parse_vec3(moved_text), start = original_.object(kObject)->transform.position;
+  EXPECT_GT(moved.x, start.x + 0.05f);
+  bool found = false;
+  for (const nlohmann::json& o : list.at("objects")) {
+    if (o.at("name") != kObject) continue;
+    found = true;
+    const std::vector<float> p = o.at("position").get<std::vector<float>>();
+    ASSERT_EQ(p.size(), 3u);
+    EXPECT_NEAR(p[0], moved.x, 1e-4f) << listed.output;
+    EXPECT_FLOAT_EQ(p[1], start.y);
+    EXPECT_FLOAT_EQ(p[2], start.z);
+  }
+  EXPECT_TRUE(found) << listed.output;
+}
+
+// A tilted object (every Euler angle non-zero): dragging its X ring 30 degrees along the drawn
+// ring changes rotation_deg.x by that and nothing else in the saved file.
+TEST_F(EditorWindow, DraggingATiltedRingTurnsOnlyItsAngle) {
+  Scenario room = original_;
+  ScenarioObject* tilted = nullptr;
+  for (ScenarioObject& o : room.objects)
+    if (o.name == kObject) tilted = &o;
+  ASSERT_NE(tilted, nullptr);
+  tilted->transform.rotation_deg = {10.0f, 60.0f, 20.0f};
+  ASSERT_NO_FATAL_FAILURE(write_room(room));
+  ASSERT_NO_FATAL_FAILURE(start_editor());
+  const ScenarioObject& object = *original_.object(kObject);
+  ASSERT_NO_FATAL_FAILURE(select_by_click(object));
+  ASSERT_TRUE(wait_until([&] { return !trace_->state("handle_rotate_x").empty(); }, kTimeout)) << context();
+
+  // The ring as the editor draws it in the default view. The drag starts where the trace says to
+  // grab it (on segment i), steps to vertex i + 1, then on through 4 more of the 48 segments.
+  const editor::ViewProjection view = default_view();
+  const editor::GizmoFrame frame = editor::gizmo_frame(object.transform, view, true, object.anchor_world());
+  std::vector<glm::vec2> ring;
+  for (const editor::HandleShape& shape : editor::handle_shapes(frame))
+    if (shape.handle == editor::Handle::RotateX)
+      for (const glm::vec3& p : shape.points) ring.push_back(view.to_screen(p).value_or(glm::vec2(-1e6f)));
+  ASSERT_EQ(ring.size(), 49u);
+  const glm::vec2 grab = parse_point(trace_->state("handle_rotate_x"));
+  const auto off_segment = [&](size_t i) {
+    const glm::vec2 a = ring[i], b = ring[i + 1];
+    const float t = glm::clamp(glm::dot(grab - a, b - a) / glm::dot(b - a, b - a), 0.0f, 1.0f);
+    return glm::length(grab - (a + t * (b - a)));
+  };
+  size_t segment = 0;
+  for (size_t i = 1; i < 48; ++i)
+    if (off_segment(i) < off_segment(segment)) segment = i;
+  ASSERT_LT(off_segment(segment), 1.5f) << "the traced grab point is off the drawn ring";
+  std::vector<glm::vec2> path{grab};
+  for (size_t step = 1; step <= 5; ++step) path.push_back(ring[(segment + step) % 48]);
+  std::vector<std::string> seen;
+  ASSERT_NO_FATAL_FAILURE(drag_handle("rotate_x", path, "edit_rotation", &seen));
+  const glm::vec3 first = parse_vec3(seen.front());  // at vertex i + 1
+  EXPECT_FLOAT_EQ(first.y, 60.0f);
+  EXPECT_FLOAT_EQ(first.z, 20.0f);
+  const glm::vec3 turned = parse_vec3(trace_->state("edit_rotation"));
+  EXPECT_NEAR(turned.x - first.x, 30.0f, 1.0f) << "4 segments of 7.5 degrees, right-handed about the ring's axis";
+  EXPECT_FLOAT_EQ(turned.y, 60.0f);
+  EXPECT_FLOAT_EQ(turned.z, 20.0f);
+  ASSERT_TRUE(ctrl_press('s', "edit save key done")) << context();
+  EXPECT_EQ(end_with_escape(*input_, *deixis_, kTimeout), "");
+  auto saved = load_scenario(file().string());
+  ASSERT_TRUE(saved) << saved.error().message;
+  ScenarioObject* saved_object = nullptr;
+  for (ScenarioObject& o : saved->objects)
+    if (o.name == kObject) saved_object = &o;
+  ASSERT_NE(saved_object, nullptr);
+  EXPECT_NEAR(saved_object->transform.rotation_deg.x, turned.x, 1e-3f);
+  saved_object->transform.rotation_deg.x = object.transform.rotation_deg.x;
+  EXPECT_EQ(*saved, original_) << "a field other than the tilted object's x angle changed";
 }
 
 // A file the strict loader refuses is not opened: exit 1, the file and the JSON path named (the
