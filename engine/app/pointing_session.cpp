@@ -48,6 +48,15 @@ float body_yaw_deg(const Skeleton& skeleton, const Pose& pose) {
 
 }  // namespace
 
+void choose_stage_character(PointingOptions& options, const std::string& character, const Scenario* scenario) {
+  options.character_path = character;
+  options.humanoid_mapping.clear();
+  if (!character.empty() || !scenario || scenario->character.model.empty()) return;
+  options.character_path = scenario->resolve(scenario->character.model);
+  if (!scenario->character.humanoid_mapping.empty())
+    options.humanoid_mapping = scenario->resolve(scenario->character.humanoid_mapping);
+}
+
 PointingSession::PointingSession(const PluginHost& host, PointingOptions options)
     : options_(std::move(options)), host_(&host) {
   load();

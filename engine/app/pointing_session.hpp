@@ -23,6 +23,7 @@
 #include "deixis/ops/retarget.hpp"
 #include "deixis/plugin/plugin_host.hpp"
 #include "deixis/anim/motion.hpp"
+#include "deixis/asset/scenario.hpp"
 #include "deixis/render/scene.hpp"
 
 namespace dx::app {
@@ -38,6 +39,11 @@ struct PointingOptions {
   std::string character_path;
   std::string humanoid_mapping; // its humanoid mapping file, "" for none
 };
+
+// The character that points on a stage (`deixis run`, `deixis render sequence`): `character`
+// (a resolved --character path) when given, else `scenario`'s model with its humanoid mapping
+// (`scenario` may be null); neither: the cluster's own skeleton.
+void choose_stage_character(PointingOptions& options, const std::string& character, const Scenario* scenario);
 
 // A synthesis that is not the session's own (the demonstration's comparison, B): the status as
 // PointingState has it, the reason, and the motion (empty unless the solve produced one).

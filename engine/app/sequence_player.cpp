@@ -45,17 +45,24 @@ SequencePlayer::SequencePlayer(runtime::App& app, PointingSession* pointing, Sce
   world.add_system(ecs::Phase::Animate, "sequence_playback",
                    [this](ecs::World& w, const ecs::Tick& t) { animate(w, t.time); });
   app.add_panel([this] { draw_panel(); });
+  app.add_overlay([this] { render::draw_caption(caption_); });  // offscreen frames too (run --sequence)
+}
+
+void SequencePlayer::edit_with(const Scenario& live, std::function<void(size_t& chosen)> editing) {
+  live_ = &live;
+  editing_ = std::move(editing);
 }
 
 Status SequencePlayer::play(const std::string& name) {
-  const ScenarioSequence* wanted = scenario_.sequence(name);
+  const ScenarioSequence* wanted = scenario().sequence(name);
   if (!wanted) {
     std::string names;
-    for (const ScenarioSequence& q : scenario_.sequences) names += (names.empty() ? "" : ", ") + q.name;
-    return make_error("{}: no sequence '{}' (sequences: {})", scenario_.source_path, name, names.empty() ? "none" : names);
+    for (const ScenarioSequence& q : scenario().sequences) names += (names.empty() ? "" : ", ") + q.name;
+    return make_error("{}: no sequence '{}' (sequences: {})", scenario().source_path, name, names.empty() ? "none" : names);
   }
-  sequence_ = wanted;
-  chosen_ = size_t(wanted - scenario_.sequences.data());
+  chosen_ = size_t(wanted - scenario().sequences.data());
+  playing_ = *wanted;
+  sequence_ = &playing_;
   current_ = 0;
   started_ = false;
   caption_.clear();
@@ -185,12 +192,16 @@ Status SequencePlayer::enter_look(ecs::World& world, const SequenceStep& step) {
   return {};
 }
 
+// The scenario's camera (the edited one under --edit: a camera saved since the stage loaded
+// counts), through the active view's lens limits.
 Status SequencePlayer::cut_to(ecs::World& world, const std::string& name) {
-  const auto& cameras = app_.stage().cameras;
-  auto named = std::find_if(cameras.begin(), cameras.end(), [&](const render::NamedCamera& c) { return c.name == name; });
-  if (named == cameras.end()) return make_error("the stage has no camera of that name");
+  const ScenarioCamera* named = scenario().camera(name);
+  if (!named) return make_error("the scenario has no camera of that name");
   world.each<runtime::CameraView>([&](runtime::CameraView& view) {
-    if (view.active) view.camera = named->camera;
+    if (!view.active) return;
+    view.camera.position = named->position;
+    view.camera.target = named->target;
+    view.camera.fov_y_deg = named->fov_deg;
   });
   return {};
 }
@@ -227,7 +238,6 @@ nlohmann::ordered_json SequencePlayer::report_json() const {
 }
 
 void SequencePlayer::draw_panel() {
-  render::draw_caption(caption_);
   const bool waiting = current_ && sequence_->steps[*current_].type == SequenceStepType::kWaitClick;
   if (waiting) {
     const ImGuiIO& io = ImGui::GetIO();
@@ -238,10 +248,11 @@ void SequencePlayer::draw_panel() {
   ImGui::SetNextWindowPos(ImVec2(236, 8), ImGuiCond_FirstUseEver);  // right of the Scene panel
   ImGui::SetNextWindowSize(ImVec2(260, 0), ImGuiCond_FirstUseEver);
   ImGui::Begin("Sequence");
-  if (scenario_.sequences.empty()) ImGui::TextDisabled("(the scenario has no sequences)");
-  for (size_t i = 0; i < scenario_.sequences.size(); ++i)
-    if (ImGui::Selectable(scenario_.sequences[i].name.c_str(), i == chosen_)) chosen_ = i;
-  if (!scenario_.sequences.empty() && !current_ && ImGui::Button("Play")) (void)play(scenario_.sequences[chosen_].name);
+  const auto& sequences = scenario().sequences;
+  if (sequences.empty()) ImGui::TextDisabled("(the scenario has no sequences)");
+  for (size_t i = 0; i < sequences.size(); ++i)
+    if (ImGui::Selectable(sequences[i].name.c_str(), i == chosen_)) chosen_ = i;
+  if (chosen_ < sequences.size() && !current_ && ImGui::Button("Play")) (void)play(sequences[chosen_].name);
   if (current_ && ImGui::Button("Stop")) stop();
   if (sequence_) {
     ImGui::Text("%s: %s", sequence_->name.c_str(), state_.c_str());
@@ -254,6 +265,7 @@ void SequencePlayer::draw_panel() {
     ImGui::TextDisabled("or click the view, Space, Enter");
   }
   if (!error_.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", error_.c_str());
+  if (editing_ && !current_) editing_(chosen_);
   ImGui::End();
 }
 

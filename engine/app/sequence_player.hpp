@@ -3,7 +3,8 @@
 // panel lists the scenario's sequences with Play / Stop and the current step, and the trainer
 // performs the steps as `deixis render sequence` renders them:
 //   point           through the pointing session (blend.inverse), the stroke held hold_s;
-//   caption         drawn at the bottom of the view (render::draw_caption) from then on;
+//   caption         drawn at the bottom of the view (render::draw_caption, an App overlay:
+//                   offscreen frames show it too) from then on;
 //   hold            the trainer stands for `seconds`;
 //   wait_click      waits for a click in the view, Space or Enter, or the panel's Continue
 //                   button; offscreen (nobody clicks) it pauses offscreen_s;
@@ -13,6 +14,7 @@
 // gestures of their own) and animate "sequence_playback", after gesture_playback so the
 // step's pose wins. A step that cannot be performed stops the sequence; the panel and the
 // report say which step and why.
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -32,6 +34,12 @@ class SequencePlayer {
   // Adds the systems and the panel to `app` (both must outlive its frames). `pointing` may be
   // null (--no-pointing): point steps then stop the sequence, saying so.
   SequencePlayer(runtime::App& app, PointingSession* pointing, Scenario scenario);
+
+  // `deixis run --edit`: the panel lists and plays the edited scenario `live` (a copy of the
+  // sequence is taken at Play, so edits never change a running one) and, while none plays,
+  // draws `editing` under its buttons (EditorFeature::draw_sequence_editor; its argument is
+  // the panel's chosen sequence). `live` must outlive the player.
+  void edit_with(const Scenario& live, std::function<void(size_t& chosen)> editing);
 
   // Starts `name` at the next step of the world (fails naming the scenario's sequences).
   Status play(const std::string& name);
@@ -64,11 +72,15 @@ class SequencePlayer {
   void finish(const char* state, std::string error = "");
   std::string step_label(size_t index) const;
   void draw_panel();
+  const Scenario& scenario() const { return live_ ? *live_ : scenario_; }
 
   runtime::App& app_;
   PointingSession* pointing_;
   Scenario scenario_;
-  const ScenarioSequence* sequence_ = nullptr;
+  const Scenario* live_ = nullptr;      // edit_with: the edited scenario, else scenario_
+  std::function<void(size_t&)> editing_;
+  ScenarioSequence playing_;            // the sequence Play started (a copy)
+  const ScenarioSequence* sequence_ = nullptr;  // &playing_ once one was played
   size_t chosen_ = 0;                   // the panel's selected sequence
   std::optional<size_t> current_;       // the running step
   bool started_ = false;                // the first step was entered

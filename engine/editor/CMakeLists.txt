@@ -9,6 +9,6 @@ target_link_libraries(deixis_editor PUBLIC deixis_asset deixis_render)
 # deixis_editor_ui: the thin ImGui glue inside the running app (panel, handles drawn from 3-D,
 # mouse and keys, the world kept in step with the edited scenario).
 if(TARGET deixis_runtime)
-  add_library(deixis_editor_ui STATIC editor_feature.cpp editor_panel.cpp)
+  add_library(deixis_editor_ui STATIC editor_feature.cpp editor_panel.cpp sequence_editor_ui.cpp)
   target_link_libraries(deixis_editor_ui PUBLIC deixis_editor deixis_runtime)
 endif()

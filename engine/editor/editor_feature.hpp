@@ -13,6 +13,7 @@
 
 #include "deixis/core/error.hpp"
 #include "deixis/editor/edit_session.hpp"
+#include "deixis/editor/sequence_editor_ui.hpp"
 #include "deixis/runtime/app.hpp"
 
 namespace dx::editor {
@@ -24,12 +25,16 @@ class EditorFeature {
   static std::unique_ptr<EditorFeature> attach(runtime::App& app, EditSession session);
   ~EditorFeature();
   const EditSession& session() const;
+  // The Sequence panel's editing controls, drawn inside the panel's window (`chosen`: its
+  // sequence); sequence_editor_ui.hpp.
+  void draw_sequence_editor(size_t& chosen);
 
   struct Impl;
 
  private:
   explicit EditorFeature(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
+  SequenceEditorUi sequence_ui_;
 };
 
 }  // namespace dx::editor

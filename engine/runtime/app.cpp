@@ -56,6 +56,10 @@ struct App::Impl {
   DeviceManager devices;
   std::vector<int> opened;                    // device ids in the order they were opened
   std::vector<std::function<void()>> panels;  // features' ImGui panels
+  std::vector<std::function<void()>> overlays;  // drawn over the view, offscreen too (options.overlays)
+  render::UiCallback overlay_callback = [this] {
+    for (const auto& overlay : overlays) overlay();
+  };
   render::UiState ui;
   DevicesPanel devices_panel;
   render::UiCallback ui_callback;
@@ -80,7 +84,8 @@ Result<std::unique_ptr<App>> App::create(const AppOptions& options, PluginHost& 
     return make_error("--frame-hz {}: expected 1..{} (at most the input rate)", options.frame_hz, options.input_hz);
   auto impl = std::make_unique<Impl>(options, host);
   FrontendOptions frontend_options{options.renderer.width, options.renderer.height, options.vsync,
-                                   options.offscreen_dir, options.resize_to, options.minimise, options.frames};
+                                   options.offscreen_dir, options.resize_to, options.minimise, options.frames,
+                                   options.overlays};
   std::string why;
   auto frontend = make_frontend(frontend_options, options.offscreen, why);
   if (!frontend) return frontend.error();
@@ -160,6 +165,7 @@ Status App::Impl::build_world() {
 void App::Impl::draw_ui() {
   render::Scene& scene = *world.resource<render::Scene>();
   ui.extra_panels = panels;
+  ui.extra_panels.insert(ui.extra_panels.end(), overlays.begin(), overlays.end());
   ui.extra_panels.push_back([this] { devices_panel.draw(host, devices, opened, now_ns()); });
   ui.extra_panels.push_back([this] { draw_vest_panel(world); });
   render::draw_panels(scene, ui);
@@ -168,7 +174,8 @@ void App::Impl::draw_ui() {
 // The system that draws is the last of the Present phase, after every feature's systems.
 void App::Impl::add_draw_system() {
   world.add_system(ecs::Phase::Present, "draw", [this](ecs::World& w, const ecs::Tick&) {
-    const render::UiCallback* callback = frontend->windowed() ? &ui_callback : nullptr;
+    const render::UiCallback* callback =
+        frontend->windowed() ? &ui_callback : options.overlays && !overlays.empty() ? &overlay_callback : nullptr;
     if (Status s = frontend->present(*renderer, *w.resource<render::Scene>(), callback, drawn); !s)
       throw std::runtime_error(s.message());
   });
@@ -217,6 +224,7 @@ const render::Stage& App::stage() const { return impl_->stage; }
 PluginHost& App::host() { return impl_->host; }
 bool App::windowed() const { return impl_->frontend->windowed(); }
 void App::add_panel(std::function<void()> panel) { impl_->panels.push_back(std::move(panel)); }
+void App::add_overlay(std::function<void()> overlay) { impl_->overlays.push_back(std::move(overlay)); }
 void App::set_close_guard(std::function<bool(bool)> guard) { impl_->frontend->set_close_guard(std::move(guard)); }
 const AppResult& App::result() const { return impl_->result; }
 

@@ -60,6 +60,7 @@ struct AppOptions {
   double calibrate_at_s = -1;        // scripted T-pose calibration request at this scenario time (< 0: none)
   std::string record_dir;            // the Devices panel's recordings ("": out/recordings)
   bool record = false;               // start recording at the first frame
+  bool overlays = false;             // offscreen frames show the overlays (add_overlay) too
 };
 
 struct AppResult {
@@ -87,6 +88,9 @@ class App {
   bool windowed() const;
   // Extra ImGui panels (features): drawn in the window after the standard ones.
   void add_panel(std::function<void()> panel);
+  // ImGui drawing over the view itself (a caption): in the window after the panels, and in
+  // offscreen frames when options.overlays is set.
+  void add_overlay(std::function<void()> overlay);
   // Decides, every frame, whether the window closes (Frontend::set_close_guard).
   void set_close_guard(std::function<bool(bool close_requested)> guard);
 

@@ -24,7 +24,7 @@ class OffscreenFrontend final : public Frontend {
  public:
   explicit OffscreenFrontend(FrontendOptions options) : options_(std::move(options)) {}
   bool windowed() const override { return false; }
-  void adapt(render::RendererOptions& options) const override { options.ui = false; }
+  void adapt(render::RendererOptions& options) const override { options.ui = options_.overlays; }
   Status attach(render::Renderer&) override {
     if (options_.offscreen_dir == "-") return {};
     dir_ = options_.offscreen_dir.empty()
@@ -36,10 +36,10 @@ class OffscreenFrontend final : public Frontend {
     return {};
   }
   bool collect(FrameInput&) override { return true; }
-  Status present(render::Renderer& renderer, const render::Scene& scene, const render::UiCallback*,
+  Status present(render::Renderer& renderer, const render::Scene& scene, const render::UiCallback* overlays,
                  bool& drawn) override {
     drawn = false;
-    if (Status s = renderer.draw(scene); !s) return s;
+    if (Status s = renderer.draw(scene, overlays); !s) return s;
     drawn = true;
     if (dir_.empty()) return {};
     auto image = renderer.read_back();

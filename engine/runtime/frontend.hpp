@@ -20,6 +20,7 @@ struct FrontendOptions {
   std::string resize_to;      // window: "WxH" halfway through `frames`
   bool minimise = false;
   int frames = 0;
+  bool overlays = false;      // offscreen: the renderer gets Dear ImGui for the overlays (captions)
 };
 
 class Frontend {

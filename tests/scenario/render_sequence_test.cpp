@@ -15,6 +15,7 @@
 #include "deixis/asset/scenario.hpp"
 #include "deixis/render/image.hpp"
 #include "deixis/render/scene.hpp"
+#include "support/caption_pixels.hpp"
 #include "support/command.hpp"
 #include "support/plugins.hpp"
 
@@ -51,19 +52,6 @@ test::CommandResult render_sequence(const std::string& args) {
 }
 
 glm::vec3 vec(const nlohmann::json& j) { return {j.at(0).get<float>(), j.at(1).get<float>(), j.at(2).get<float>()}; }
-
-// Pixels in the caption band (the bottom quarter) that are near white: caption text.
-size_t white_caption_pixels(const std::string& png) {
-  auto image = render::read_png(png);
-  if (!image) return 0;
-  size_t white = 0;
-  for (uint32_t y = image->height * 3 / 4; y < image->height; ++y)
-    for (uint32_t x = 0; x < image->width; ++x) {
-      const uint8_t* p = &image->pixels[4 * (size_t(y) * image->width + x)];
-      white += p[0] > 235 && p[1] > 235 && p[2] > 235;
-    }
-  return white;
-}
 
 std::string frame_file(const fs::path& dir, int index) {
   char name[32];
@@ -126,8 +114,8 @@ TEST(RenderSequence, FramesMatchTheDurationAndTheRayReachesEachTargetAtItsStroke
   EXPECT_EQ(steps[3]["arm"], "right");
 
   // The caption shows during the first gesture and is cleared for the second.
-  const size_t with_caption = white_caption_pixels(frame_file(out, steps[1]["stroke_frame"].get<int>()));
-  const size_t without = white_caption_pixels(frame_file(out, steps[3]["stroke_frame"].get<int>()));
+  const size_t with_caption = test::white_caption_pixels(frame_file(out, steps[1]["stroke_frame"].get<int>()));
+  const size_t without = test::white_caption_pixels(frame_file(out, steps[3]["stroke_frame"].get<int>()));
   EXPECT_GT(with_caption, 5u) << "caption text in the bottom band";
   EXPECT_LT(without, with_caption / 4 + 1);
 }
@@ -259,14 +247,20 @@ TEST(RenderSequence, TheDefaultTourRenders) {
   std::ifstream in(out / "summary.json");
   const nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
   ASSERT_FALSE(summary.is_discarded());
-  int points = 0;
+  int points = 0, looks = 0;
   for (const auto& step : summary["steps"]) {
+    if (step["type"] == "look_at_camera") {  // from the default camera straight ahead: within the neck's reach
+      ++looks;
+      EXPECT_FALSE(step["gaze_limited"].get<bool>()) << step.dump();
+      EXPECT_LT(step["gaze_error_deg"].get<double>(), 3.0) << step.dump();
+    }
     if (step["type"] != "point") continue;
     ++points;
     EXPECT_EQ(step.value("status", ""), "ok") << step.dump();
     EXPECT_LT(step["pointing_error_mm"].get<double>(), 10.0) << step.dump();
   }
   EXPECT_GE(points, 3);
+  EXPECT_GE(looks, 1);
 }
 
 TEST(RenderSequence, AStepThatCannotBeSynthesizedFailsWithItsIndexAndReason) {

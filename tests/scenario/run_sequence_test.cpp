@@ -11,6 +11,7 @@
 
 #include "deixis/asset/scenario.hpp"
 #include "deixis/render/image.hpp"
+#include "support/caption_pixels.hpp"
 #include "support/command.hpp"
 #include "support/plugins.hpp"
 
@@ -31,6 +32,7 @@ std::string write_room() {
   s->sequences = {{"all", {{T::kCaption, "", "Valve", "", 0},
                            {T::kPoint, "valve_wheel", "", "", 0.25f},
                            {T::kWaitClick, "", "", "", 0.5f},
+                           {T::kCaption, "", "", "", 0},  // cleared: the look's frames show none
                            {T::kLookAtCamera, "", "", "", 1.0f},
                            {T::kCamera, "", "", "side", 0},
                            {T::kPoint, "control_panel", "", "", 0}}}};
@@ -105,13 +107,21 @@ TEST(RunSequence, OffscreenTheTrainerPerformsEveryStepAsTheRenderTimesIt) {
   EXPECT_GT(steps[1]["end_s"].get<double>() - steps[1]["start_s"].get<double>(), 1.0) << "a whole gesture";
 
   // The cut to "side" changes the whole view; the frames within the look before it hardly change.
-  const double cut_s = steps[4]["start_s"].get<double>();
+  const double cut_s = steps[5]["start_s"].get<double>();
   const int after_cut = int(std::ceil(cut_s * kFrameHz)) + 1, before_cut = after_cut - 3;
   ASSERT_TRUE(fs::exists(frame_png(frames, after_cut))) << frame_png(frames, after_cut);
   EXPECT_GT(changed_share(frame_png(frames, before_cut), frame_png(frames, after_cut)), 0.3) << "the view cut";
   const double within = changed_share(frame_png(frames, before_cut - 1), frame_png(frames, before_cut));
   EXPECT_GE(within, 0.0);
   EXPECT_LT(within, 0.05) << "the head turning changes a few pixels only";
+
+  // The caption "Valve" shows in the frames until it is cleared: a frame late in the wait_click
+  // (the trainer standing still) against one early in the look, in nearly the same pose.
+  const int cleared = int(std::ceil(steps[3]["start_s"].get<double>() * kFrameHz));
+  const size_t with_caption = test::white_caption_pixels(frame_png(frames, cleared - 2).string());
+  const size_t without = test::white_caption_pixels(frame_png(frames, cleared + 2).string());
+  EXPECT_GT(with_caption, 5u) << "caption text in the bottom band of " << frame_png(frames, cleared - 2);
+  EXPECT_LT(without, with_caption / 4 + 1) << frame_png(frames, cleared + 2);
 }
 
 TEST(RunSequence, AnUnknownSequenceIsAClearError) {

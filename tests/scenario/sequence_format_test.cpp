@@ -2,6 +2,8 @@
 // names the JSON path of each mistake, and the default scenario ships its `tour`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <functional>
 
 #include <nlohmann/json.hpp>
@@ -137,6 +139,9 @@ TEST(SequenceFormat, DefaultScenarioShipsATourAroundTheTrainer) {
   }
   EXPECT_GE(points, 3);
   EXPECT_TRUE(left && right) << "the tour points to one side only";
+  EXPECT_TRUE(std::any_of(tour->steps.begin(), tour->steps.end(),
+                          [](const SequenceStep& st) { return st.type == SequenceStepType::kLookAtCamera; }))
+      << "the tour shows every kind of step a trainer uses: it looks at the viewer too";
 }
 
 }  // namespace

@@ -106,6 +106,7 @@ using ordered = nlohmann::ordered_json;
 
 struct SequenceJob {
   std::string scenario = "content/scenarios/default.json";
+  std::string character;  // "": the scenario's
   std::string sequence;
   std::string out;
   std::string size = "640x480";
@@ -417,7 +418,9 @@ ordered summary_json(const SequenceJob& job, const std::vector<PlannedStep>& ste
           {"frames_dir", o.frames_dir}, {"video", o.video.empty() ? ordered() : ordered(o.video)}, {"steps", list}};
 }
 
-Result<SequenceRender> open_sequence_render(const SequenceJob& job, glm::uvec2 size) {
+// The stage shows the scenario's character, or --character; the cluster is retargeted to the
+// one shown (docs/retargeting.md), as `deixis run` does.
+Result<SequenceRender> open_sequence_render(const SequenceJob& job, glm::uvec2 size, const Scenario& scenario) {
   render::RendererOptions options;
   options.width = size.x;
   options.height = size.y;
@@ -429,12 +432,17 @@ Result<SequenceRender> open_sequence_render(const SequenceJob& job, glm::uvec2 s
   if (!renderer) return renderer.error();
   render::StageOptions stage_options;
   stage_options.scenario_path = resolve_content_path(job.scenario);
+  stage_options.character_path = job.character.empty() ? "" : resolve_content_path(job.character);
   auto stage = render::load_stage(**renderer, stage_options);
   if (!stage) return stage.error();
   for (const auto& warning : stage->warnings) spdlog::warn("{}", warning);
   SequenceRender r{job, std::move(*renderer), std::move(*stage), nullptr, nullptr, {}, {}, {}};
   r.host = ops::open_plugins(job.executable_dir, job.plugin_paths);
-  r.session = std::make_unique<PointingSession>(*r.host, PointingOptions{resolve_content_path(job.db), job.cluster, false});
+  PointingOptions pointing{resolve_content_path(job.db), job.cluster, false};
+  choose_stage_character(pointing, stage_options.character_path, &scenario);
+  r.session = std::make_unique<PointingSession>(*r.host, pointing);
+  // A character that lacks a humanoid role cannot point at all: the render fails saying which.
+  if (r.session->character_error()) return make_error("{}", r.session->load_error());
   r.character.transform = r.trainer().transform;
   r.character.joint_count = r.renderer->model_info(r.trainer().model).model.skeleton.size();
   const bool all = job.overlay == "all";
@@ -475,7 +483,7 @@ int SequenceJob::Run() const {
   }
   auto outputs = prepare_outputs(out);
   if (!outputs) return fail(outputs.error().message);
-  auto r = open_sequence_render(*this, *size);
+  auto r = open_sequence_render(*this, *size, *scenario_file);
   if (!r) return fail(r.error().message);
   r->frames_dir = outputs->frames_dir;
   std::vector<PlannedStep> steps;
@@ -486,7 +494,9 @@ int SequenceJob::Run() const {
     if (Status s = r->render_step(p, total); !s) return fail(fmt::format("sequence '{}': {}: {}", sequence, step_label(p), s.message()));
   if (steps.back().end_frame == 0)
     if (Status s = r->frame(0); !s) return fail(s.message());  // a sequence of no duration still shows its first frame
-  const ordered summary = summary_json(*this, steps, total, *outputs);
+  ordered summary = summary_json(*this, steps, total, *outputs);
+  if (const ordered pointing = r->session->report_json(); pointing.contains("character"))
+    summary["character"] = pointing["character"];  // the retargeted character: file, roles, leg scale
   std::ofstream(outputs->summary) << summary.dump(2) << "\n";
   if (!outputs->video.empty())
     if (Status s = encode_mp4(outputs->frames_dir, fps, outputs->video); !s) return fail(s.message());
@@ -500,6 +510,8 @@ void setup_sequence(CLI::App* render, AppContext& context) {
   auto job = std::make_shared<SequenceJob>();
   CLI::App* command = render->add_subcommand("sequence", "Render a scenario's training sequence: PNG frames, a JSON summary, an MP4 with ffmpeg");
   command->add_option("--scenario", job->scenario, "Scenario file")->capture_default_str();
+  command->add_option("--character", job->character,
+                      "Character glTF/GLB that performs it (default: the scenario's); the gestures are retargeted to it");
   command->add_option("--sequence", job->sequence, "Name of the scenario's sequence")->required();
   command->add_option("--out", job->out, "Folder for frame_00000.png ... and summary.json, or FILE.mp4 (frames in FILE_frames/)")->required();
   command->add_option("--size", job->size, "Image size WIDTHxHEIGHT")->capture_default_str();

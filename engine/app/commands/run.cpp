@@ -75,6 +75,7 @@ struct RunJob {
     app.renderer.shader_dir = shader_dir;
     app.renderer.msaa = !no_msaa;
     app.vsync = !no_vsync;
+    app.overlays = !sequence.empty();  // offscreen, --sequence's captions are drawn into the frames
     if (clock != "real" && clock != "virtual") return make_error("--clock '{}': expected real or virtual", clock);
     app.virtual_time = clock == "virtual";
     if (!(stall_s > 0.0)) return make_error("--stall-timeout {}: expected seconds > 0", stall_s);
@@ -139,6 +140,8 @@ struct RunJob {
     if (demonstration) connect_demonstration(runtime_app, *demonstration, pointing.get());
     auto player = attach_sequences(runtime_app, pointing.get());
     if (!player) return fail(player.error().message);
+    if (editor && *player)  // the Sequence panel edits and plays the edited scenario
+      (*player)->edit_with(editor->session().scenario(), [&editor](size_t& chosen) { editor->draw_sequence_editor(chosen); });
     const Status ran = runtime_app.run();
     if (runtime_app.devices_panel().recording()) {
       const Status stopped = runtime_app.devices_panel().stop_recording();
@@ -188,13 +191,10 @@ struct RunJob {
   // Pointing retargets the cluster to the character the stage shows (--character, else the
   // scenario's, with its humanoid mapping); docs/retargeting.md.
   void set_pointing_character(PointingOptions& options) const {
-    options.character_path = app.stage.character_path;
-    if (!options.character_path.empty() || app.stage.scenario_path.empty()) return;
-    auto scenario = load_scenario(app.stage.scenario_path);
-    if (!scenario || scenario->character.model.empty()) return;  // the stage has said why already
-    options.character_path = scenario->resolve(scenario->character.model);
-    if (!scenario->character.humanoid_mapping.empty())
-      options.humanoid_mapping = scenario->resolve(scenario->character.humanoid_mapping);
+    std::optional<Scenario> scenario;
+    if (app.stage.character_path.empty() && !app.stage.scenario_path.empty())
+      if (auto loaded = load_scenario(app.stage.scenario_path)) scenario = std::move(*loaded);  // else the stage said why
+    choose_stage_character(options, app.stage.character_path, scenario ? &*scenario : nullptr);
   }
 
   // The demonstration writes to --db; the shipped database is not written: a copy in out/ is.
