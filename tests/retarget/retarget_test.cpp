@@ -436,5 +436,44 @@ TEST(RetargetPoint, RunWithACharacterLackingARoleFailsNamingIt) {
   EXPECT_NE(run.output.find("'head'"), std::string::npos) << run.output;
 }
 
+// `render sequence` draws and points with the scenario's character, or --character instead: the
+// cluster is retargeted to the character drawn and the finger ray at the stroke reaches the
+// target (the summary's ray, from the retargeted skeleton); a character lacking a role fails.
+TEST(RetargetPoint, RenderSequenceRetargetsToTheScenariosCharacterOrCharacter) {
+  REQUIRE_RETARGET_PLUGINS();
+  const std::string named = other_body_vrm1("sequence_scenario.gltf"), flag = other_body_vrm1("sequence_flag.gltf");
+  std::ifstream in(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
+  nlohmann::json scenario = nlohmann::json::parse(in);
+  scenario["character"]["model"] = fs::path(named).filename().string();
+  scenario["sequences"] = nlohmann::json::parse(R"([{"name": "one", "steps": [{"type": "point", "object": "valve_wheel"}]}])");
+  const fs::path scenario_path = scratch("sequence_scenario.json");
+  std::ofstream(scenario_path) << scenario.dump(2);
+  for (const std::string& character : {named, flag}) {
+    const fs::path out = scratch("sequence_" + fs::path(character).stem().string());
+    fs::remove_all(out);
+    const std::string option = character == flag ? " --character " + flag : "";
+    auto result = test::run_deixis("render sequence --size 96x72 --fps 4 --sequence one --scenario " + scenario_path.string() +
+                                   option + " --out " + out.string(), true);
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    std::ifstream summary_in(out / "summary.json");
+    const nlohmann::json summary = nlohmann::json::parse(summary_in, nullptr, false);
+    ASSERT_FALSE(summary.is_discarded()) << result.output;
+    EXPECT_EQ(summary["character"]["file"], character) << summary.dump(2);
+    EXPECT_TRUE(summary["character"]["retargeted"].get<bool>());
+    const nlohmann::json& step = summary["steps"][0];
+    EXPECT_EQ(step["status"], "ok") << step.dump();
+    EXPECT_LT(step["pointing_error_mm"].get<double>(), 1.0) << "the retargeted finger ray misses: " << step.dump();
+  }
+  Skeleton s = trainer().skeleton;
+  auto roles = test::anonymise(s);
+  roles.erase("rightHand");
+  const std::string broken = test::write_character(scratch("sequence_no_hand.gltf"), s, nullptr,
+                                                   [&](nlohmann::json& doc) { test::add_vrm1(doc, roles); });
+  auto refused = test::run_deixis("render sequence --size 96x72 --fps 4 --sequence one --scenario " + scenario_path.string() +
+                                  " --character " + broken + " --out " + scratch("sequence_no_hand").string(), true);
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_NE(refused.output.find("'rightHand'"), std::string::npos) << refused.output;
+}
+
 }  // namespace
 }  // namespace dx
