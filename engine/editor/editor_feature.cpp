@@ -342,6 +342,8 @@ void EditorFeature::Impl::trace(const ViewProjection& view) {
   ui_trace::state("edit_dirty", session.dirty() ? "yes" : "no");
   ui_trace::state("edit_drag", drag ? handle_name(drag->handle()) : "none");
   ui_trace::state("edit_hover", handle_name(hovered));
+  static const char* const kPlaceNames[] = {"none", "shape", "prop", "trainer"};  // PlaceMode's order
+  ui_trace::state("edit_place", kPlaceNames[int(place)]);
   if (const auto t = session.selected_transform()) {
     ui_trace::state("edit_position", format_vec3(t->position).c_str());
     ui_trace::state("edit_rotation", format_vec3(t->rotation_deg).c_str());

@@ -124,6 +124,7 @@ void EditorFeature::Impl::add_section() {
   ImGui::Combo("##shape", &shape_choice, kShapeNames, IM_ARRAYSIZE(kShapeNames));
   ImGui::SameLine();
   if (ImGui::Button("Place shape")) place = PlaceMode::Shape;
+  ui_trace::item_rect("edit_place_shape_button");
   ImGui::SetNextItemWidth(-90.0f);
   ImGui::InputTextWithHint("##prop", "prop .glb/.gltf path", prop_buffer, sizeof(prop_buffer));
   ImGui::SameLine();

@@ -88,6 +88,7 @@ class EditorWindow : public ::testing::Test {
 
   fs::path file() const { return dir_ / "room.json"; }
   fs::path screenshot() const { return dir_ / "last_frame.png"; }
+  fs::path report() const { return dir_ / "report.json"; }  // run --report: what the trainer pointed at last
   std::string context() const { return "trace:\n" + trace_->text() + "deixis:\n" + (deixis_ ? deixis_->log_text() : ""); }
 
   // Starts the editor and waits for its window. When deixis finds no X server on the display
@@ -109,7 +110,7 @@ class EditorWindow : public ::testing::Test {
   void launch() {
     const std::string command = "exec env -u DEIXIS_PLUGIN_PATH " + std::string(DEIXIS_BIN_DIR) + "/deixis run --edit --scenario " +
                                 file().string() + " --size " + std::to_string(kWidth) + "x" + std::to_string(kHeight) +
-                                " --no-vsync --no-msaa --screenshot " + screenshot().string();
+                                " --no-vsync --no-msaa --screenshot " + screenshot().string() + " --report " + report().string();
     deixis_ = std::make_unique<ChildProcess>(
         command, dir_ / "deixis.log",
         std::vector<std::string>{"DISPLAY=" + xvfb_->display(), "DEIXIS_UI_TRACE=" + (dir_ / "ui_trace.txt").string()});
@@ -267,8 +268,21 @@ TEST_F(EditorWindow, ClickDragUndoRedoSaveMovesOnlyThatObject) {
   EXPECT_NEAR(saved_object->transform.position.x, moved.x, 1e-4f);
   EXPECT_EQ(saved_object->transform.position.y, start.y);
   EXPECT_EQ(saved_object->transform.position.z, start.z);
+  const glm::vec3 moved_anchor = saved_object->anchor_world();
   saved_object->transform.position = object->transform.position;
   EXPECT_EQ(*saved, original_) << "a field other than the crate's position changed";
+
+  // Selected in the editor, the extinguisher was pointed at, again after the move: the last
+  // solve aimed at its moved anchor (the Pointing panel shows the same status and reason).
+  std::ifstream report_file(report());
+  const nlohmann::json run_report = nlohmann::json::parse(report_file, nullptr, false);
+  ASSERT_TRUE(run_report.is_object()) << "no report at " << report();
+  const nlohmann::json& pointing = run_report;  // the pointing result is the report's top level
+  EXPECT_EQ(pointing.value("target", ""), kObject) << pointing.dump();
+  const std::vector<float> aimed = pointing.value("target_world", std::vector<float>{});
+  ASSERT_EQ(aimed.size(), 3u) << pointing.dump();
+  EXPECT_LT(glm::length(glm::vec3(aimed[0], aimed[1], aimed[2]) - moved_anchor), 1e-3f) << pointing.dump();
+  EXPECT_NE(pointing.value("status", ""), "none") << pointing.dump();
 
   // The last frame shows the three arrows where the trace last put them.
   auto image = render::read_png(screenshot().string());
@@ -395,6 +409,28 @@ TEST_F(EditorWindow, DraggingATiltedRingTurnsOnlyItsAngle) {
   EXPECT_NEAR(saved_object->transform.rotation_deg.x, turned.x, 1e-3f);
   saved_object->transform.rotation_deg.x = object.transform.rotation_deg.x;
   EXPECT_EQ(*saved, original_) << "a field other than the tilted object's x angle changed";
+}
+
+// Place shape, then a click on the floor: a box stands on the clicked point, selected; Ctrl+Z
+// takes it away again (nothing unsaved).
+TEST_F(EditorWindow, ClickOnTheFloorPlacesAShapeThere) {
+  ASSERT_NO_FATAL_FAILURE(start_editor());
+  const glm::vec3 spot{1.2f, 0.0f, 1.6f};  // the floor's top, right of the trainer, clear of the panels
+  const std::optional<glm::vec2> at = default_view().to_screen(spot);
+  ASSERT_TRUE(at);
+  ASSERT_NO_FATAL_FAILURE(click_button("edit_place_shape_button"));
+  ASSERT_TRUE(shows("edit_place", "shape")) << context();
+  ASSERT_TRUE(input_->click(window_, int(std::lround(at->x)), int(std::lround(at->y)))) << input_->output();
+  ASSERT_TRUE(shows("edit_selection", "box")) << "clicked at " << at->x << "," << at->y << "\n" << context();
+  EXPECT_EQ(trace_->state("edit_place"), "none");
+  const glm::vec3 placed = parse_vec3(trace_->state("edit_position"));
+  EXPECT_LT(glm::length(placed - (spot + glm::vec3(0.0f, 0.15f, 0.0f))), 0.01f)
+      << "a 0.3 m box standing on the clicked point (a pixel is about 4 mm there)";
+  EXPECT_EQ(trace_->state("edit_dirty"), "yes");
+  ASSERT_TRUE(ctrl_press('z', "edit undo key done")) << context();
+  ASSERT_TRUE(shows("edit_selection", "none")) << context();
+  EXPECT_EQ(trace_->state("edit_dirty"), "no");
+  EXPECT_EQ(end_with_escape(*input_, *deixis_, kTimeout), "");
 }
 
 // A file the strict loader refuses is not opened: exit 1, the file and the JSON path named (the
