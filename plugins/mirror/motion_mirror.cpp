@@ -182,9 +182,10 @@ namespace {
 struct MirrorPlan {
   const JointPairing* pairing;
   MirrorMethod method;
-  // kRestDelta: per joint j, the reflection S_j (det -1) taking local coordinates of its partner
-  // m = mirror[j] to j's own: the mirrored model rotation is G'_m = M G_j S_j in every frame.
-  std::vector<glm::dmat3> reflections;
+  // kRestDelta: per joint j, with S_j the reflection (det -1) taking local coordinates of its
+  // partner m = mirror[j] to j's own, the rotation M S_j; the mirrored model rotation is
+  // G'_m = M G_j S_j = (M G_j M)(M S_j) = mirror_rotation(G_j) * turns[j] in every frame.
+  std::vector<glm::quat> turns;
 };
 
 // The reflection (det -1) closest to `prior` that takes the offsets of m's children to those of
@@ -266,7 +267,9 @@ Result<MirrorPlan> plan_mirror(const Skeleton& skeleton, const MirrorOptions& op
       return make_error("mirror: the skeleton's two sides are not mirror images (bones below joint '{}' differ "
                         "by {:.3g}); set allow_asymmetric_rest to mirror bone directions only",
                         worst_offset, symmetry.max_offset_mismatch);
-    plan.reflections = joint_reflections(skeleton, *plan.pairing);
+    const glm::dmat3 reflect_x(glm::dvec3(-1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0, 0, 1));
+    for (const glm::dmat3& reflection : joint_reflections(skeleton, *plan.pairing))
+      plan.turns.push_back(glm::normalize(glm::quat(glm::quat_cast(reflect_x * reflection))));
   }
   return plan;
 }
@@ -275,7 +278,6 @@ Result<MirrorPlan> plan_mirror(const Skeleton& skeleton, const MirrorOptions& op
 Motion run_plan(const Skeleton& skeleton, const Motion& motion, const MirrorPlan& plan) {
   const size_t n = skeleton.size();
   const std::vector<int>& mirror = plan.pairing->mirror;
-  const glm::mat3 reflect_x(glm::vec3(-1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1));
   Motion out;
   out.name = motion.name + "_mirror";
   out.frame_rate = motion.frame_rate;
@@ -289,11 +291,9 @@ Motion run_plan(const Skeleton& skeleton, const Motion& motion, const MirrorPlan
       for (size_t j = 0; j < n; ++j) dst[mirror[j]] = mirror_rotation(in[j]);
       continue;
     }
-    // G'_m = M G_j S_j: a rotation (two reflections), then back to local rotations.
+    // G'_m = M G_j S_j (see MirrorPlan::turns), then back to local rotations.
     model_rotations(skeleton, in, model);
-    for (size_t j = 0; j < n; ++j)
-      mirrored_model[mirror[j]] =
-          glm::normalize(glm::quat_cast(reflect_x * glm::mat3_cast(model[j]) * glm::mat3(plan.reflections[j])));
+    for (size_t j = 0; j < n; ++j) mirrored_model[mirror[j]] = glm::normalize(mirror_rotation(model[j]) * plan.turns[j]);
     for (size_t j = 0; j < n; ++j) {
       const int p = skeleton.parents[j];
       glm::quat local = p == Skeleton::kNoParent ? mirrored_model[j] : glm::inverse(mirrored_model[p]) * mirrored_model[j];
