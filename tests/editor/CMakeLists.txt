@@ -8,7 +8,7 @@ add_executable(editor_tests edit_session_test.cpp gizmo_test.cpp sequence_edit_t
 target_link_libraries(editor_tests PRIVATE deixis_editor deixis_test_support GTest::gtest_main)
 gtest_discover_tests(editor_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 
-add_executable(editor_window_tests editor_window_test.cpp ${PROJECT_SOURCE_DIR}/tests/xinput/x_session.cpp)
+add_executable(editor_window_tests editor_window_test.cpp sequence_window_test.cpp ${PROJECT_SOURCE_DIR}/tests/xinput/x_session.cpp)
 target_include_directories(editor_window_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/xinput)
 target_link_libraries(editor_window_tests PRIVATE deixis_editor deixis_test_support GTest::gtest_main)
 add_dependencies(editor_window_tests deixis_shaders)

@@ -1,0 +1,73 @@
+// The Sequence panel's editing in a real window under Xvfb, driven by real X input events
+// (xdotool): Add step in the panel, then Ctrl+S. The saved file holds the
+// default room with exactly one more step (a point step at the first selectable object, after
+// the chosen first step) and nothing else changed. Where to click comes from the UI trace
+// (DEIXIS_UI_TRACE: the button's rectangle, the step count, the unsaved flag).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "deixis/asset/scenario.hpp"
+#include "support/command.hpp"
+#include "x_session.hpp"
+
+namespace dx::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr Seconds kTimeout{60};  // lavapipe under Xvfb on a loaded 2-core machine: seconds per step
+
+TEST(SequenceWindow, AddStepInTheSequencePanelThenSaveWritesExactlyThatStep) {
+  if (!have_program("Xvfb")) GTEST_SKIP() << "Xvfb not installed (tools/bootstrap.sh installs xvfb)";
+  if (!have_program("xdotool")) GTEST_SKIP() << "xdotool not installed (tools/bootstrap.sh installs it)";
+  const fs::path dir = temp_path("deixis_sequence_window_", "add_step"), file = dir / "room.json";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto room = load_scenario(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
+  ASSERT_TRUE(room) << room.error().message;
+  room->character.model = fs::canonical(fs::path(DEIXIS_SOURCE_DIR) / "content/characters/trainer.glb").string();
+  ASSERT_TRUE(save_scenario(file.string(), *room));
+  auto original = load_scenario(file.string());
+  ASSERT_TRUE(original) << original.error().message;
+
+  std::string error;
+  auto xvfb = Xvfb::start("1600x1200x24", error);
+  ASSERT_TRUE(xvfb) << error;
+  XInput input(xvfb->display());
+  UiTrace trace(dir / "ui_trace.txt");
+  ChildProcess deixis("exec env -u DEIXIS_PLUGIN_PATH " + std::string(DEIXIS_BIN_DIR) + "/deixis run --edit --scenario " +
+                          file.string() + " --size 1280x960 --no-vsync --no-msaa",
+                      dir / "deixis.log",
+                      {"DISPLAY=" + xvfb->display(), "DEIXIS_UI_TRACE=" + (dir / "ui_trace.txt").string()});
+  const auto context = [&] { return "trace:\n" + trace.text() + "deixis:\n" + deixis.log_text(); };
+  const std::optional<std::string> window = input.find_window("Deixis", kTimeout);
+  ASSERT_TRUE(window) << context();
+
+  // The panel shows the first sequence (the tour) with its first step chosen.
+  const ScenarioSequence& tour = original->sequences.at(0);
+  const std::string before = std::to_string(tour.steps.size()), after = std::to_string(tour.steps.size() + 1);
+  ASSERT_TRUE(wait_until([&] { return trace.state("sequence_steps") == before; }, kTimeout)) << context();
+  // Logged once the panel shows (ImGui lays an auto-sized window out unseen in its first frame).
+  ASSERT_TRUE(wait_until([&] { return trace.rect("sequence_add_step_button").has_value(); }, kTimeout)) << context();
+  const auto add = trace.rect("sequence_add_step_button");
+  ASSERT_TRUE(input.click(*window, add->centre_x(), add->centre_y())) << input.output();
+  ASSERT_TRUE(wait_until([&] { return trace.state("sequence_steps") == after; }, kTimeout)) << context();
+  ASSERT_TRUE(wait_until([&] { return trace.state("edit_dirty") == "yes"; }, kTimeout)) << context();
+
+  ASSERT_TRUE(press_key(input, trace, "ctrl+s", "key_S", "edit save key done", kTimeout)) << context();
+  ASSERT_TRUE(wait_until([&] { return trace.state("edit_dirty") == "no"; }, kTimeout)) << context();
+
+  auto saved = load_scenario(file.string());
+  ASSERT_TRUE(saved) << saved.error().message;
+  Scenario expected = *original;
+  std::string first_target;
+  for (const ScenarioObject& o : original->objects)
+    if (o.selectable && first_target.empty()) first_target = o.name;
+  SequenceStep added{SequenceStepType::kPoint, first_target, "", "", 0.5f};
+  expected.sequences[0].steps.insert(expected.sequences[0].steps.begin() + 1, added);
+  EXPECT_EQ(*saved, expected) << "one point step at " << first_target << " after step 1, nothing else";
+}
+
+}  // namespace
+}  // namespace dx::test
