@@ -221,6 +221,19 @@ TEST(LeaveOneOutBandai, MirroredLeftTakesScoreAsTheUnmirrored) {
   const auto mirrored = import_bandai(0.01f, "blend_loo_left_m.db", files, Arm::kLeft, Arm::kRight);
   ASSERT_TRUE(left && mirrored);
   ASSERT_TRUE(mirrored->mirrored);
+  // Each mirrored take's stroke direction is the X-reflection of the original's.
+  std::vector<const Motion*> a, b;
+  for (size_t i = 0; i < left->motions.size(); ++i) a.push_back(&left->motions[i]), b.push_back(&mirrored->motions[i]);
+  auto pa = prepare_cluster(left->cluster.skeleton, library_arm(left->joints), a, left->cluster.stroke_frame, left->tip_offset);
+  auto pb = prepare_cluster(mirrored->cluster.skeleton, library_arm(mirrored->joints), b, mirrored->cluster.stroke_frame,
+                            mirrored->tip_offset);
+  ASSERT_TRUE(pa.ok() && pb.ok());
+  for (size_t i = 0; i < a.size(); ++i) {
+    const glm::vec3 d = pa->stroke_ray[i].direction, reflected(-d.x, d.y, d.z);
+    const glm::vec3 e = pb->stroke_ray[i].direction;
+    EXPECT_GT(glm::dot(reflected, e), 0.0f) << "take " << i;
+    EXPECT_LT(degrees(std::asin(std::min(glm::length(glm::cross(reflected, e)), 1.0f))), 0.01f) << "take " << i;
+  }
   auto original = run_loo(*left);
   auto scores = run_loo(*mirrored);
   for (const char* method : kLooMethods) {
