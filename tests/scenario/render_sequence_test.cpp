@@ -282,6 +282,24 @@ TEST(RenderSequence, AStepThatCannotBeSynthesizedFailsWithItsIndexAndReason) {
   EXPECT_EQ(fps.exit_code, 2) << fps.output;
 }
 
+// On a terminal stderr shows each frame as it is rendered and its step; piped, nothing of it.
+// (`script`, util-linux's, Essential in Debian, runs the command on a pseudo-terminal.)
+TEST(RenderSequence, ProgressShowsOnATerminalOnly) {
+  if (test::run_shell("command -v script >/dev/null 2>&1").exit_code != 0)
+    GTEST_SKIP() << "script (util-linux) is not installed: no pseudo-terminal to render on";
+  const std::string room = write_room();
+  const fs::path out = temp_path("progress");
+  const std::string args = "render sequence --size 64x48 --fps 8 --scenario " + room + " --sequence pause --out " + out.string();
+  auto on_terminal = test::run_shell("script -qec 'env -u DEIXIS_PLUGIN_PATH " + std::string(DEIXIS_BIN_DIR) + "/deixis " +
+                                     args + "' /dev/null");
+  ASSERT_EQ(on_terminal.exit_code, 0) << on_terminal.output;
+  EXPECT_NE(on_terminal.output.find("rendering frame 1/4"), std::string::npos) << on_terminal.output;
+  EXPECT_NE(on_terminal.output.find("rendering frame 4/4  step 1 (hold)"), std::string::npos) << on_terminal.output;
+  auto piped = render_sequence("--scenario " + room + " --sequence pause --out " + out.string());
+  ASSERT_EQ(piped.exit_code, 0) << piped.output;
+  EXPECT_EQ(piped.output.find("rendering frame"), std::string::npos) << piped.output;
+}
+
 TEST(RenderSequence, AnMp4NeedsFfmpeg) {
   const std::string room = write_room();
   const fs::path video = temp_path("pause.mp4");
