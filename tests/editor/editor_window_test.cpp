@@ -53,6 +53,13 @@ int dominated_pixels(const render::RgbaImage& image, glm::vec2 centre, int radiu
   return count;
 }
 
+// The object named `name` in `scenario`, to change it (nullptr when there is none).
+ScenarioObject* object_named(Scenario& scenario, const std::string& name) {
+  for (ScenarioObject& o : scenario.objects)
+    if (o.name == name) return &o;
+  return nullptr;
+}
+
 class EditorWindow : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -261,9 +268,7 @@ TEST_F(EditorWindow, ClickDragUndoRedoSaveMovesOnlyThatObject) {
 
   auto saved = load_scenario(file().string());
   ASSERT_TRUE(saved) << saved.error().message;
-  ScenarioObject* saved_object = nullptr;
-  for (ScenarioObject& o : saved->objects)
-    if (o.name == kObject) saved_object = &o;
+  ScenarioObject* saved_object = object_named(*saved, kObject);
   ASSERT_NE(saved_object, nullptr);
   EXPECT_NEAR(saved_object->transform.position.x, moved.x, 1e-4f);
   EXPECT_EQ(saved_object->transform.position.y, start.y);
@@ -357,9 +362,7 @@ TEST_F(EditorWindow, SaveAndQuitInThePromptWritesTheFile) {
 // ring changes rotation_deg.x by that and nothing else in the saved file.
 TEST_F(EditorWindow, DraggingATiltedRingTurnsOnlyItsAngle) {
   Scenario room = original_;
-  ScenarioObject* tilted = nullptr;
-  for (ScenarioObject& o : room.objects)
-    if (o.name == kObject) tilted = &o;
+  ScenarioObject* tilted = object_named(room, kObject);
   ASSERT_NE(tilted, nullptr);
   tilted->transform.rotation_deg = {10.0f, 60.0f, 20.0f};
   ASSERT_NO_FATAL_FAILURE(write_room(room));
@@ -402,9 +405,7 @@ TEST_F(EditorWindow, DraggingATiltedRingTurnsOnlyItsAngle) {
   EXPECT_EQ(end_with_escape(*input_, *deixis_, kTimeout), "");
   auto saved = load_scenario(file().string());
   ASSERT_TRUE(saved) << saved.error().message;
-  ScenarioObject* saved_object = nullptr;
-  for (ScenarioObject& o : saved->objects)
-    if (o.name == kObject) saved_object = &o;
+  ScenarioObject* saved_object = object_named(*saved, kObject);
   ASSERT_NE(saved_object, nullptr);
   EXPECT_NEAR(saved_object->transform.rotation_deg.x, turned.x, 1e-3f);
   saved_object->transform.rotation_deg.x = object.transform.rotation_deg.x;
