@@ -65,6 +65,7 @@ struct DeviceDrive {
   std::string channel_names_key;      // the channel lists the bindings were made for
   State state = State::Uncalibrated;
   double countdown_end_s = 0;         // scenario time the countdown ends at
+  std::vector<vest::SiteReading> countdown_readings;  // at the countdown's start: did the performer hold still?
   vest::Calibration calibration;      // valid in Calibrated
   std::string message;                // why it failed, or what the last calibration did
   std::vector<std::string> missing;   // the vest's sites no device feeds (no channel of that name)

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cstring>
 #include <optional>
+#include <span>
 
 #include <spdlog/spdlog.h>
 
 #include "deixis/anim/fk.hpp"
 #include "deixis/anim/humanoid.hpp"
+#include "deixis/core/quat.hpp"
 #include "deixis/runtime/systems.hpp"
 
 namespace dx::runtime {
@@ -191,6 +193,24 @@ int heading_site_index(const DeviceDrive& drive, const vest::VestFile& vest) {
   return drive.sites.empty() ? -1 : 0;
 }
 
+// A performer holds the T-pose through the countdown. The site that turned most between the
+// countdown's start and its end, when more than this: the calibration was taken in another pose
+// (every sensed joint then carries that turn), which the message says.
+constexpr float kHoldStillDeg = 10.0f;
+
+std::string moved_during_countdown(const DeviceDrive& drive, std::span<const vest::SiteReading> now) {
+  float worst = 0;
+  size_t site = 0;
+  for (size_t i = 0; i < now.size() && i < drive.countdown_readings.size(); ++i) {
+    if (!now[i].valid || !drive.countdown_readings[i].valid) continue;
+    const float turned = rotation_distance_deg(drive.countdown_readings[i].sensor, now[i].sensor);
+    if (turned > worst) worst = turned, site = i;
+  }
+  if (worst <= kHoldStillDeg) return "";
+  return fmt::format("; site '{}' turned {:.0f} deg during the countdown: hold the T-pose until it ends and calibrate "
+                     "again", drive.sites[site].site, worst);
+}
+
 void finish_calibration(ecs::World& world, DeviceDrive& drive, const vest::VestFile& vest) {
   const std::vector<vest::SiteReading> readings = site_readings(world, drive);
   vest::Calibration calibration;
@@ -203,8 +223,10 @@ void finish_calibration(ecs::World& world, DeviceDrive& drive, const vest::VestF
   }
   drive.calibration = std::move(calibration);
   drive.state = DeviceDrive::State::Calibrated;
-  drive.message = fmt::format("calibrated {} sites (heading {})", drive.sites.size(), vest::to_string(vest.heading));
-  spdlog::info("vest: {}", drive.message);
+  const std::string moved = moved_during_countdown(drive, readings);
+  drive.message = fmt::format("calibrated {} sites (heading {}){}", drive.sites.size(), vest::to_string(vest.heading), moved);
+  if (moved.empty()) spdlog::info("vest: {}", drive.message);
+  else spdlog::warn("vest: {}", drive.message);
 }
 
 }  // namespace
@@ -293,6 +315,7 @@ void vest_calibrate(ecs::World& world, const ecs::Tick& tick) {
     if (requested) {
       drive.state = DeviceDrive::State::Countdown;
       drive.countdown_end_s = tick.time + settings->vest.countdown_s;
+      drive.countdown_readings = site_readings(world, drive);
       drive.message = fmt::format("hold the T-pose: calibrating in {:.0f} s", settings->vest.countdown_s);
     }
     if (drive.state == DeviceDrive::State::Countdown && tick.time + 1e-9 >= drive.countdown_end_s) {

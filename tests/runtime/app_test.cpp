@@ -296,6 +296,33 @@ TEST(AppVest, CalibrationTakesTheReadingsOfItsMomentAsTheTPose) {
   }
 }
 
+// The countdown outlasts the simulated T-pose (0.5 s): the calibration is taken in the motion's
+// first pose, and the message says which site turned meanwhile. Held through: no such words.
+TEST(AppVest, MovingDuringTheCountdownIsNamedInTheMessage) {
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
+  auto host = test_host();
+  const std::string motion = std::string(DEIXIS_SOURCE_DIR) + "/tests/vest_sim/data/wave.bvh";
+  auto message = [&](const std::string& tpose_s) {
+    AppOptions options = offscreen_options(40);
+    options.devices = {{"sim_device", "clock=virtual rate=120 motion=" + motion + " tpose_s=" + tpose_s}};
+    options.vest_file = write_vest("countdown", R"({"name": "countdown", "heading": "north", "countdown_s": 0.6, "sites": [
+      {"site": "spine"}, {"site": "head"}, {"site": "right_upper_arm"}, {"site": "right_forearm"}, {"site": "right_hand"}]})");
+    options.calibrate_at_s = 0.1;
+    auto app = App::create(options, *host);
+    EXPECT_TRUE(app) << app.error().message;
+    if (!app) return std::string();
+    EXPECT_TRUE((*app)->run());
+    const auto vest = (*app)->report(false)["vest"];
+    EXPECT_EQ(vest["state"], "calibrated") << vest.dump();
+    return vest["message"].get<std::string>();
+  };
+  const std::string moved = message("0.5");
+  EXPECT_NE(moved.find("turned"), std::string::npos) << moved;
+  EXPECT_NE(moved.find("hold the T-pose until it ends"), std::string::npos) << moved;
+  const std::string held = message("2");
+  EXPECT_EQ(held.find("turned"), std::string::npos) << held;
+}
+
 TEST(AppVest, CalibratingWhileSensorsAreSilentFailsNamingTheSite) {
   DEIXIS_REQUIRE_PLUGIN("sim_device");
   auto host = test_host();
