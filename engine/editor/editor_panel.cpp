@@ -127,8 +127,11 @@ void EditorFeature::Impl::add_section() {
   ui_trace::item_rect("edit_place_shape_button");
   ImGui::SetNextItemWidth(-90.0f);
   ImGui::InputTextWithHint("##prop", "prop .glb/.gltf path", prop_buffer, sizeof(prop_buffer));
+  ui_trace::item_rect("edit_prop_field");
   ImGui::SameLine();
-  if (ImGui::Button("Place prop")) {
+  const bool place_prop = ImGui::Button("Place prop");
+  ui_trace::item_rect("edit_place_prop_button");
+  if (place_prop) {
     // Checked before the click, so a bad path is reported at once.
     auto checked = prop_path_for(session.path(), "prop", prop_buffer);
     report(checked ? Status{} : Status(checked.error()), "");

@@ -434,6 +434,33 @@ TEST_F(EditorWindow, ClickOnTheFloorPlacesAShapeThere) {
   EXPECT_EQ(end_with_escape(*input_, *deixis_, kTimeout), "");
 }
 
+// A glTF prop: its path typed into the Add section, Place prop, a click on the floor: the prop
+// stands with its origin on the clicked point, stored relative to the scenario; saved, the file
+// names it so and the loader reads it back.
+TEST_F(EditorWindow, ATypedPropPathIsPlacedWhereTheFloorIsClicked) {
+  fs::copy_file(fs::path(DEIXIS_SOURCE_DIR) / "content/characters/trainer.glb", dir_ / "statue.glb");
+  ASSERT_NO_FATAL_FAILURE(start_editor());
+  const glm::vec3 spot{1.2f, 0.0f, 1.6f};
+  const std::optional<glm::vec2> at = default_view().to_screen(spot);
+  ASSERT_TRUE(at);
+  ASSERT_NO_FATAL_FAILURE(click_button("edit_prop_field"));
+  ASSERT_TRUE(xdotool("type --delay 5 " + (dir_ / "statue.glb").string())) << "xdotool type failed";
+  ASSERT_NO_FATAL_FAILURE(click_button("edit_place_prop_button"));
+  ASSERT_TRUE(shows("edit_place", "prop")) << "the typed path was refused\n" << context();
+  ASSERT_TRUE(input_->click(window_, int(std::lround(at->x)), int(std::lround(at->y)))) << input_->output();
+  ASSERT_TRUE(shows("edit_selection", "statue")) << context();
+  EXPECT_LT(glm::length(parse_vec3(trace_->state("edit_position")) - spot), 0.01f);
+  ASSERT_TRUE(ctrl_press('s', "edit save key done")) << context();
+  EXPECT_EQ(end_with_escape(*input_, *deixis_, kTimeout), "");
+  auto saved = load_scenario(file().string());
+  ASSERT_TRUE(saved) << saved.error().message;
+  const ScenarioObject* statue = saved->object("statue");
+  ASSERT_NE(statue, nullptr);
+  EXPECT_EQ(statue->shape, ScenarioShape::kMesh);
+  EXPECT_EQ(statue->mesh, "statue.glb") << "stored relative to the scenario's folder";
+  EXPECT_EQ(saved->objects.size(), original_.objects.size() + 1);
+}
+
 // A file the strict loader refuses is not opened: exit 1, the file and the JSON path named (the
 // window had attached: this once crashed at exit). Without a window --edit is refused.
 TEST_F(EditorWindow, ALoaderErrorNamesTheJsonPathAndExits1) {
