@@ -69,6 +69,11 @@ void EditSession::follow_change(const Change& change, bool forwards) {
   select_object(index);
 }
 
+void EditSession::bump_revision(const Change& change) {
+  ++revision_;
+  if (!std::holds_alternative<SequenceChange>(change)) stage_revision_ = revision_;
+}
+
 Status EditSession::commit(EditRecord record) {
   Scenario trial = scenario_;
   apply_change(trial, record.change, true);
@@ -76,7 +81,7 @@ Status EditSession::commit(EditRecord record) {
   const Change change = record.change;
   history_.push(scenario_, std::move(record));
   follow_change(change, true);
-  ++revision_;
+  bump_revision(change);
   return {};
 }
 
@@ -189,7 +194,7 @@ bool EditSession::undo() {
   const EditRecord* record = history_.undo(scenario_);
   if (!record) return false;
   follow_change(record->change, false);
-  ++revision_;
+  bump_revision(record->change);
   return true;
 }
 
@@ -197,7 +202,7 @@ bool EditSession::redo() {
   const EditRecord* record = history_.redo(scenario_);
   if (!record) return false;
   follow_change(record->change, true);
-  ++revision_;
+  bump_revision(record->change);
   return true;
 }
 
@@ -224,7 +229,7 @@ Status EditSession::save_as(const std::string& path) {
   scenario_ = std::move(moved);
   path_ = path;
   history_.mark_saved();
-  ++revision_;
+  stage_revision_ = ++revision_;  // the props' paths changed
   return {};
 }
 

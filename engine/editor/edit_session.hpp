@@ -28,9 +28,12 @@ class EditSession {
 
   const Scenario& scenario() const { return scenario_; }
   const std::string& path() const { return path_; }
-  // Changes on every edit, undo, redo, open and save-as: what the app compares to know when
-  // to rebuild its world from scenario().
+  // Changes on every edit, undo, redo, open and save-as.
   uint64_t revision() const { return revision_; }
+  // Changes as revision() does, except for training-sequence edits: what the app compares to
+  // know when to rebuild its world from scenario() and point again (a caption typed into a
+  // step restarts no gesture).
+  uint64_t stage_revision() const { return stage_revision_; }
   bool dirty() const { return !history_.at_saved(); }
   const EditHistory& history() const { return history_; }
 
@@ -99,12 +102,15 @@ class EditSession {
   Status replace_sequence(size_t index, ScenarioSequence sequence, std::string label, uint64_t merge_key = 0);
   // Keeps the selection on the same object across an insertion or deletion before it.
   void follow_change(const Change& change, bool forwards);
+  // A new revision() after `change` (and a new stage_revision() unless it edits a sequence).
+  void bump_revision(const Change& change);
 
   Scenario scenario_;
   std::string path_;
   EditHistory history_;
   EditTarget selection_;
   uint64_t revision_ = 1;
+  uint64_t stage_revision_ = 1;
 };
 
 // `stem`, else stem_2, stem_3, ...: the first that `taken` refuses.

@@ -62,7 +62,7 @@ void EditorFeature::Impl::rebuild_world(ecs::World& world) {
   light.sky_color = s.lights.sky_color;
   light.ground_color = s.lights.ground_color;
   light.ambient_intensity = s.lights.ambient_intensity;
-  synced_revision = session.revision();
+  synced_revision = session.stage_revision();
 }
 
 // The runtime's Selection follows the editor's: a selectable object is pointed at, again after
@@ -75,16 +75,16 @@ void EditorFeature::Impl::sync_pointing(ecs::World& world) {
   if (selection->object != world_selected) session.select_object(selection->object);
   const ScenarioObject* object = session.selected_object();
   const int wanted = object && object->selectable ? int(session.selection().object) : -1;
-  if (wanted != selection->object || (wanted >= 0 && pointed_revision != session.revision())) {
+  if (wanted != selection->object || (wanted >= 0 && pointed_revision != session.stage_revision())) {
     selection->object = wanted;
     selection->changed = true;
   }
   world_selected = selection->object;
-  pointed_revision = session.revision();
+  pointed_revision = session.stage_revision();
 }
 
 void EditorFeature::Impl::sync(ecs::World& world) {
-  if (synced_revision != session.revision()) rebuild_world(world);
+  if (synced_revision != session.stage_revision()) rebuild_world(world);
   sync_pointing(world);
 }
 
@@ -401,7 +401,7 @@ std::unique_ptr<EditorFeature> EditorFeature::attach(runtime::App& app, EditSess
     d.session.select_object(selected->object);
     d.world_selected = selected->object;
   }
-  d.synced_revision = d.pointed_revision = d.session.revision();
+  d.synced_revision = d.pointed_revision = d.session.stage_revision();
   app.world().add_system(ecs::Phase::Present, "editor_sync", [&d](ecs::World& w, const ecs::Tick&) { d.sync(w); });
   app.add_panel([&d] { d.draw(); });
   app.set_close_guard([&d](bool requested) { return d.close_now(requested); });

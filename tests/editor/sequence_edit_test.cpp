@@ -121,5 +121,21 @@ TEST(SequenceEdits, OneFieldGestureMergesIntoOneUndoStep) {
   EXPECT_EQ(session.scenario(), original);
 }
 
+// The app rebuilds its world and points again on stage_revision(): a caption typed into a step
+// must not restart the trainer's gesture each keystroke.
+TEST(SequenceEdits, ChangeTheRevisionButNotTheStageRevision) {
+  EditSession session = open_room("seq_revision");
+  const uint64_t revision = session.revision(), stage = session.stage_revision();
+  ASSERT_TRUE(session.add_step(kTour, 1, step_of(SequenceStepType::kCaption, "", "Look")));
+  ASSERT_TRUE(session.undo());
+  ASSERT_TRUE(session.redo());
+  EXPECT_EQ(session.revision(), revision + 3);
+  EXPECT_EQ(session.stage_revision(), stage);
+  ScenarioTransform moved = session.scenario().objects[1].transform;
+  moved.position.x += 0.1f;
+  ASSERT_TRUE(session.set_transform({EditTarget::Object, 1}, moved));
+  EXPECT_EQ(session.stage_revision(), session.revision()) << "moving an object changes the stage";
+}
+
 }  // namespace
 }  // namespace dx::editor
