@@ -51,8 +51,10 @@ float body_yaw_deg(const Skeleton& skeleton, const Pose& pose) {
 void choose_stage_character(PointingOptions& options, const std::string& character, const Scenario* scenario) {
   options.character_path = character;
   options.humanoid_mapping.clear();
+  options.ik_limits.reset();  // a scenario's limits belong to its own character, not to --character's
   if (!character.empty() || !scenario || scenario->character.model.empty()) return;
   options.character_path = scenario->resolve(scenario->character.model);
+  options.ik_limits = scenario->character.ik_limits;
   if (!scenario->character.humanoid_mapping.empty())
     options.humanoid_mapping = scenario->resolve(scenario->character.humanoid_mapping);
 }
@@ -191,6 +193,7 @@ Result<ops::BlendOutcome> PointingSession::blend_towards(const glm::vec3& target
   request.frame_rays = true;
   request.turn = options_.turn;
   request.gaze = options_.gaze;
+  request.ik_limits = ops::to_ik_limits(options_.ik_limits);
   source_used = &src;
   return client_for(src).solve(request);
 }

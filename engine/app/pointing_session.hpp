@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "deixis/ops/arm_limits.hpp"
 #include "deixis/ops/blend.hpp"
 #include "deixis/ops/cluster_source.hpp"
 #include "deixis/ops/retarget.hpp"
@@ -38,11 +39,14 @@ struct PointingOptions {
   // retargeted to it by humanoid roles (motion.retarget, docs/retargeting.md) when it differs.
   std::string character_path;
   std::string humanoid_mapping; // its humanoid mapping file, "" for none
+  // Its arm limits for the final IK (the scenario character's `ik_limits`, or --ik-limits);
+  // none: the humanoid table.
+  std::optional<CharacterArmLimits> ik_limits;
 };
 
 // The character that points on a stage (`deixis run`, `deixis render sequence`): `character`
 // (a resolved --character path) when given, else `scenario`'s model with its humanoid mapping
-// (`scenario` may be null); neither: the cluster's own skeleton.
+// and arm limits (`scenario` may be null); neither: the cluster's own skeleton.
 void choose_stage_character(PointingOptions& options, const std::string& character, const Scenario* scenario);
 
 // A synthesis that is not the session's own (the demonstration's comparison, B): the status as

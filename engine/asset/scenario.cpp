@@ -94,10 +94,18 @@ struct Reader {
   }
 
   bool character(const json& j, const std::string& path, ScenarioCharacter& c) {
-    if (!object(j, path, {"model", "humanoid_mapping", "transform"}, {"model"})) return false;
+    if (!object(j, path, {"model", "humanoid_mapping", "transform", "ik_limits"}, {"model"})) return false;
     if (!string(j["model"], path + "/model", c.model, false)) return false;
     if (j.contains("humanoid_mapping") && !string(j["humanoid_mapping"], path + "/humanoid_mapping", c.humanoid_mapping))
       return false;
+    if (j.contains("ik_limits")) {
+      auto limits = parse_character_arm_limits(j["ik_limits"], source, path + "/ik_limits");
+      if (!limits) {
+        if (!error) error = limits.error();
+        return false;
+      }
+      c.ik_limits = *limits;
+    }
     return !j.contains("transform") || transform(j["transform"], path + "/transform", c.transform);
   }
 
@@ -483,6 +491,7 @@ std::string scenario_to_json(const Scenario& s) {
   doc["description"] = s.description;
   doc["character"] = {{"model", s.character.model}, {"humanoid_mapping", s.character.humanoid_mapping},
                       {"transform", transform_out(s.character.transform)}};
+  if (s.character.ik_limits) doc["character"]["ik_limits"] = character_arm_limits_json(*s.character.ik_limits);
   doc["cameras"] = ordered::array();
   for (const auto& c : s.cameras)
     doc["cameras"].push_back({{"name", c.name}, {"position", vec_out(c.position)}, {"target", vec_out(c.target)},

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "deixis/asset/arm_limits.hpp"
 #include "deixis/core/error.hpp"
 #include "deixis/core/math.hpp"
 
@@ -32,6 +33,9 @@ struct ScenarioCharacter {
   std::string model;             // .glb/.gltf/.vrm path, relative to the scenario file's folder
   std::string humanoid_mapping;  // optional humanoid mapping file (same relative rule), "" for none
   ScenarioTransform transform;   // placement of the character's root in the room
+  // Its arm limits for the final IK where they differ from the humanoid table (docs/ik.md);
+  // none: the table.
+  std::optional<CharacterArmLimits> ik_limits;
   bool operator==(const ScenarioCharacter&) const = default;
 };
 

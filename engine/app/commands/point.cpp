@@ -3,7 +3,7 @@
 // "motion.mirror" for the other arm, "ik.arm" for --ik limits|nolimits, "motion.retarget" for a
 // character other than the cluster's skeleton); docs/inverse_blending.md, docs/retargeting.md.
 //   point (--scenario FILE --target OBJECT | --at X,Y,Z) [--db FILE] [--cluster NAME]
-//         [--character FILE [--mapping FILE]]
+//         [--character FILE [--mapping FILE]] [--ik-limits FILE.json]
 //         [--arm auto|right|left] [--origin shoulder|eyes] [--cone DEG] [--ik SOLVER]
 //         [--no-turn] [--stay-turned] [--no-gaze] [--json] [--out FILE.glb] [--render FILE.png]
 // Exit codes: 0 status ok, 1 unreachable / insufficient_examples / failure, 2 bad usage.
@@ -19,6 +19,7 @@
 #include "deixis/asset/gltf_export.hpp"
 #include "deixis/anim/fk.hpp"
 #include "deixis/asset/gltf_import.hpp"
+#include "deixis/ops/arm_limits.hpp"
 #include "deixis/ops/blend.hpp"
 #include "deixis/ops/cluster_source.hpp"
 #include "deixis/ops/operation.hpp"
@@ -47,12 +48,14 @@ struct TargetInfo {
   std::string object;
   std::string scenario_character;  // the scenario's character file, "" without a scenario
   std::string scenario_mapping;    // its humanoid mapping file, "" for none
+  std::optional<CharacterArmLimits> scenario_ik_limits;  // its arm limits, none: the humanoid table
 };
 
 // The character that points: --character, else the scenario's, else the trainer.
 struct CharacterChoice {
   std::string file;
   std::string mapping;
+  std::optional<CharacterArmLimits> ik_limits;  // none: the humanoid table
   ops::RetargetReport retarget;
 };
 
@@ -68,6 +71,7 @@ struct PointJob {
   float cone_deg = 45.0f;
   std::string character;                   // "": the scenario's character, else the trainer
   std::string mapping;                     // humanoid mapping file for --character
+  std::string ik_limits;                   // --ik-limits: the character's arm limits (JSON file)
   std::string out;
   std::string render;
   bool json = false;
@@ -78,7 +82,7 @@ struct PointJob {
   std::vector<std::string> plugin_paths;   // --plugin-path
 
   int Run() const;
-  CharacterChoice choose_character(const TargetInfo& target) const;
+  Result<CharacterChoice> choose_character(const TargetInfo& target) const;
   void print_result(const BlendOutcome& result, const ClusterSource& source, const TargetInfo& target,
                     const CharacterChoice& character) const;
   Status write_outputs(const ClusterSource& source, const BlendOutcome& result, const TargetInfo& target,
@@ -120,6 +124,7 @@ Result<TargetInfo> resolve_target(const PointJob& job) {
   if (!scenario->character.model.empty()) info.scenario_character = scenario->resolve(scenario->character.model);
   if (!scenario->character.humanoid_mapping.empty())
     info.scenario_mapping = scenario->resolve(scenario->character.humanoid_mapping);
+  info.scenario_ik_limits = scenario->character.ik_limits;
   if (!job.target.empty()) {
     const ScenarioObject* object = scenario->object(job.target);
     if (!object) {
@@ -147,7 +152,9 @@ nlohmann::ordered_json character_json(const CharacterChoice& c) {
           {"retargeted", c.retarget.retargeted},
           {"roles", c.retarget.roles},
           {"translation_scale", c.retarget.translation_scale},
-          {"retarget_ms", c.retarget.ms}};
+          {"retarget_ms", c.retarget.ms},
+          // The fields that differ from the humanoid table (null: the table).
+          {"ik_limits", c.ik_limits ? nlohmann::ordered_json(character_arm_limits_json(*c.ik_limits)) : nullptr}};
 }
 
 nlohmann::ordered_json result_json(const BlendOutcome& r, const ClusterSource& source) {
@@ -256,7 +263,9 @@ int PointJob::Run() const {
   if (!ik_choice) return fail(ik_choice.error().message, kExitUsage);
   const auto host = ops::open_plugins(executable_dir, plugin_paths);
   if (auto op = ops::require_operation(*host, "point", "blend.inverse"); !op) return fail(op.error().message);
-  CharacterChoice chosen = choose_character(*target_info);
+  auto choice = choose_character(*target_info);
+  if (!choice) return fail(choice.error().message);
+  CharacterChoice chosen = std::move(*choice);
   auto character_file = ops::load_retarget_character(chosen.file, chosen.mapping);
   if (!character_file) return fail(character_file.error().message);
   ops::RetargetedClusters retargeted;
@@ -273,6 +282,7 @@ int PointJob::Run() const {
   request.turn = !no_turn;
   request.turn_back = !stay_turned;
   request.gaze = !no_gaze;
+  request.ik_limits = ops::to_ik_limits(chosen.ik_limits);
   auto result = ops::BlendClient(*host, "point", **source).solve(request);
   if (!result) return fail(result.error().message);
 
@@ -282,7 +292,8 @@ int PointJob::Run() const {
   return result->ok() ? kExitOk : kExitFailed;
 }
 
-CharacterChoice PointJob::choose_character(const TargetInfo& target) const {
+// The scenario's arm limits go with the scenario's character only; --ik-limits with any.
+Result<CharacterChoice> PointJob::choose_character(const TargetInfo& target) const {
   CharacterChoice choice;
   if (!character.empty()) {
     choice.file = resolve_content_path(character);
@@ -290,8 +301,14 @@ CharacterChoice PointJob::choose_character(const TargetInfo& target) const {
   } else if (!target.scenario_character.empty()) {
     choice.file = target.scenario_character;
     choice.mapping = target.scenario_mapping;
+    choice.ik_limits = target.scenario_ik_limits;
   } else {
     choice.file = resolve_content_path("content/characters/trainer.glb");
+  }
+  if (!ik_limits.empty()) {
+    auto limits = load_character_arm_limits(ik_limits);
+    if (!limits) return make_error("--ik-limits {}", limits.error().message);
+    choice.ik_limits = *limits;
   }
   return choice;
 }
@@ -366,6 +383,9 @@ void setup_point(CLI::App& root, AppContext& context) {
                   "Character that points (.glb/.gltf/.vrm; default: the scenario's, else the trainer): the cluster is "
                   "retargeted to it by humanoid roles; --out and --render show it");
   cmd->add_option("--mapping", job->mapping, "Humanoid mapping file for --character (JSON: role -> joint name)");
+  cmd->add_option("--ik-limits", job->ik_limits,
+                  "The character's arm joint limits (JSON: fields that differ from the humanoid table, docs/ik.md; "
+                  "default: the scenario character's ik_limits)");
   cmd->add_option("--out", job->out, "Write the gesture as a glTF animation (.glb/.gltf)");
   cmd->add_option("--render", job->render, "Draw the stroke frame with cone and finger ray (PNG)");
   cmd->add_flag("--no-turn", job->no_turn, "Never turn towards targets the examples do not cover");

@@ -40,6 +40,7 @@ Result<runtime::DeviceAction> parse_action(const std::string& text, runtime::Dev
 struct RunJob {
   std::string scenario = "content/scenarios/default.json";
   std::string character;
+  std::string ik_limits;  // --ik-limits: the pointing character's arm limits (JSON file)
   std::string size = "1280x720";
   std::string gpu;
   std::string shader_dir;
@@ -76,6 +77,14 @@ struct RunJob {
     app.renderer.msaa = !no_msaa;
     app.vsync = !no_vsync;
     app.overlays = !sequence.empty();  // offscreen, --sequence's captions are drawn into the frames
+    // The demonstration maps the vest onto the stage's character and adds its takes to the
+    // cluster as the trainer's: takes on another skeleton would corrupt the cluster, and nothing
+    // retargets them back to the trainer yet (clusters retarget from it, to other characters).
+    if (demonstrate && !character.empty())
+      return make_error("--demonstrate --character {}: a demonstration adds takes on the trainer's skeleton to the "
+                        "cluster, and takes on another character cannot be retargeted back to it; demonstrate "
+                        "without --character (other characters then point with the cluster, retargeted)",
+                        character);
     if (clock != "real" && clock != "virtual") return make_error("--clock '{}': expected real or virtual", clock);
     app.virtual_time = clock == "virtual";
     if (!(stall_s > 0.0)) return make_error("--stall-timeout {}: expected seconds > 0", stall_s);
@@ -131,6 +140,11 @@ struct RunJob {
       PointingOptions options{resolve_content_path(db), cluster, hold_stroke};
       options.turn = !demonstrate;  // demonstrating, a target out of coverage arms the recording instead
       set_pointing_character(options);
+      if (!ik_limits.empty()) {  // any character's, the scenario's included
+        auto limits = load_character_arm_limits(ik_limits);
+        if (!limits) return fail("--ik-limits " + limits.error().message);
+        options.ik_limits = *limits;
+      }
       pointing = std::make_unique<PointingFeature>(runtime_app, options);
       // A character that lacks a role cannot point at all: an error, not a degraded run.
       if (pointing->session().character_error()) return fail(pointing->load_error());
@@ -333,6 +347,9 @@ void setup(CLI::App& root, AppContext& context) {
   add_device_options(command, *job);
   command->add_option("--db", job->db, "Gesture database for pointing")->capture_default_str();
   command->add_option("--cluster", job->cluster, "Cluster of pointing examples")->capture_default_str();
+  command->add_option("--ik-limits", job->ik_limits,
+                      "The pointing character's arm joint limits (JSON: fields that differ from the humanoid table, "
+                      "docs/ik.md; default: the scenario character's ik_limits)");
   command->add_flag("--no-pointing", job->no_pointing, "Selecting an object does not make the trainer point");
   command->add_flag("--hold-stroke", job->hold_stroke, "Hold the stroke posture instead of returning to rest");
   command->add_flag("--demonstrate", job->demonstrate,

@@ -1,0 +1,199 @@
+// A character's arm limits: the format (deixis/asset/arm_limits.hpp), a scenario character's
+// `ik_limits`, `deixis point|run --ik-limits FILE` reaching blend.inverse (ops::to_ik_limits,
+// BlendRequest::ik_limits), and `run --demonstrate --character` refused as bad usage.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "arm_ik.hpp"
+#include "deixis/asset/arm_limits.hpp"
+#include "deixis/asset/scenario.hpp"
+#include "deixis/ops/arm_limits.hpp"
+#include "support/command.hpp"
+#include "support/plugins.hpp"
+
+namespace dx {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) { return test::temp_path("deixis_arm_limits_test_", name); }
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const fs::path path = scratch(name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+Result<CharacterArmLimits> parse(const std::string& text, const std::string& path = "/character/ik_limits") {
+  return parse_character_arm_limits(nlohmann::json::parse(text), "a.json", path);
+}
+
+// The default scenario with the trainer named by an absolute path (the copy lives elsewhere)
+// and `ik_limits` on its character (null: none).
+std::string scenario_with_limits(const std::string& name, const nlohmann::json& ik_limits) {
+  std::ifstream in(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
+  nlohmann::json scenario = nlohmann::json::parse(in);
+  scenario["character"]["model"] = std::string(DEIXIS_SOURCE_DIR) + "/content/characters/trainer.glb";
+  if (!ik_limits.is_null()) scenario["character"]["ik_limits"] = ik_limits;
+  return write_file(name, scenario.dump(2));
+}
+
+nlohmann::json point_json(const std::string& args) {
+  auto result = test::run_deixis("point --target valve_wheel --json " + args);
+  nlohmann::json json = nlohmann::json::parse(result.output, nullptr, false);
+  EXPECT_FALSE(json.is_discarded()) << result.output;
+  return json;
+}
+
+TEST(ArmLimitsFormat, DefaultsAreTheIkPluginsHumanoidTable) {
+  const dx_ik_limits ours = ops::to_ik_limits(CharacterArmLimits{});
+  const ArmLimits table = ArmLimits::humanoid();
+  EXPECT_EQ(ours.struct_size, sizeof(dx_ik_limits));
+  EXPECT_EQ(ours.enabled, 1u);
+  const float expected[] = {table.shoulder_swing_max_deg, table.shoulder_swing_forward_deg, table.shoulder_swing_up_deg,
+                            table.shoulder_twist_min_deg, table.shoulder_twist_max_deg,     table.elbow_flexion_min_deg,
+                            table.elbow_flexion_max_deg,  table.wrist_swing_max_deg,        table.wrist_twist_min_deg,
+                            table.wrist_twist_max_deg};
+  const float got[] = {ours.shoulder_swing_max_deg, ours.shoulder_swing_forward_deg, ours.shoulder_swing_up_deg,
+                       ours.shoulder_twist_min_deg, ours.shoulder_twist_max_deg,     ours.elbow_flexion_min_deg,
+                       ours.elbow_flexion_max_deg,  ours.wrist_swing_max_deg,        ours.wrist_twist_min_deg,
+                       ours.wrist_twist_max_deg};
+  for (size_t i = 0; i < std::size(got); ++i) EXPECT_EQ(got[i], expected[i]) << "field " << i;
+  EXPECT_FALSE(ops::to_ik_limits(std::optional<CharacterArmLimits>()).has_value());  // none: blend.inverse's table
+}
+
+TEST(ArmLimitsFormat, OverridesKeepTheRestOfTheTableAndRoundTrip) {
+  auto limits = parse(R"({"wrist_twist_min_deg": -45.5, "elbow_flexion_max_deg": 20, "enabled": false})");
+  ASSERT_TRUE(limits.ok()) << limits.error().message;
+  EXPECT_FALSE(limits->enabled);
+  EXPECT_EQ(limits->elbow_flexion_max_deg, 20.0f);
+  EXPECT_EQ(limits->wrist_twist_min_deg, -45.5f);
+  EXPECT_EQ(limits->shoulder_swing_max_deg, CharacterArmLimits{}.shoulder_swing_max_deg);
+  EXPECT_EQ(ops::to_ik_limits(*limits).enabled, 0u);
+  // Saving writes exactly the given fields (table order), and reading them back is the same value.
+  const nlohmann::ordered_json saved = character_arm_limits_json(*limits);
+  EXPECT_EQ(saved.dump(), R"({"enabled":false,"elbow_flexion_max_deg":20.0,"wrist_twist_min_deg":-45.5})");
+  auto again = parse(saved.dump());
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(*again, *limits);
+  EXPECT_EQ(character_arm_limits_json(*parse("{}")).dump(), "{}");
+}
+
+TEST(ArmLimitsFormat, BadValuesNameTheJsonPath) {
+  const std::pair<const char*, const char*> cases[] = {
+      {R"({"elbow_max": 20})", "a.json: /character/ik_limits/elbow_max: unknown key"},
+      {R"({"elbow_flexion_max_deg": "20"})", "a.json: /character/ik_limits/elbow_flexion_max_deg: expected a number"},
+      {R"({"elbow_flexion_max_deg": 200})", "/character/ik_limits/elbow_flexion_max_deg: expected a number of degrees in [0, 180]"},
+      {R"({"shoulder_swing_up_deg": -91})", "/character/ik_limits/shoulder_swing_up_deg: expected a number of degrees in [-90, 90]"},
+      {R"({"enabled": 1})", "/character/ik_limits/enabled: expected true or false"},
+      // Merged with the table: a minimum above the table's maximum empties the range.
+      {R"({"wrist_twist_min_deg": 120})", "/character/ik_limits/wrist_twist_min_deg: the range is empty"},
+      {R"({"elbow_flexion_min_deg": 30, "elbow_flexion_max_deg": 10})", "/character/ik_limits/elbow_flexion_max_deg: the range is empty"},
+      {"[1, 2]", "a.json: /character/ik_limits: expected an object"},
+  };
+  for (const auto& [text, expected] : cases) {
+    auto limits = parse(text);
+    ASSERT_FALSE(limits.ok()) << text;
+    EXPECT_NE(limits.error().message.find(expected), std::string::npos) << text << " -> " << limits.error().message;
+  }
+}
+
+TEST(ScenarioIkLimits, LoadSaveRoundTripAndStrictErrors) {
+  const std::string path = scenario_with_limits("round_trip.json", {{"elbow_flexion_max_deg", 12.5}});
+  auto scenario = load_scenario(path);
+  ASSERT_TRUE(scenario.ok()) << scenario.error().message;
+  ASSERT_TRUE(scenario->character.ik_limits.has_value());
+  EXPECT_EQ(scenario->character.ik_limits->elbow_flexion_max_deg, 12.5f);
+  auto reloaded = parse_scenario(scenario_to_json(*scenario), path);
+  ASSERT_TRUE(reloaded.ok()) << reloaded.error().message;
+  EXPECT_EQ(*reloaded, *scenario);
+  const nlohmann::json saved = nlohmann::json::parse(scenario_to_json(*scenario));
+  EXPECT_EQ(saved["character"]["ik_limits"], nlohmann::json::parse(R"({"elbow_flexion_max_deg": 12.5})")) << saved.dump(2);
+  // Without the key: none, and none is written back.
+  auto plain = load_scenario(scenario_with_limits("plain.json", nullptr));
+  ASSERT_TRUE(plain.ok());
+  EXPECT_FALSE(plain->character.ik_limits.has_value());
+  EXPECT_EQ(scenario_to_json(*plain).find("ik_limits"), std::string::npos);
+  // `deixis scenario validate` names the file and the field.
+  const std::string bad = scenario_with_limits("bad.json", {{"elbow_flexion_max_deg", -3}});
+  auto validate = test::run_deixis("scenario validate " + bad, true);
+  EXPECT_EQ(validate.exit_code, 1) << validate.output;
+  EXPECT_NE(validate.output.find(bad + ": /character/ik_limits/elbow_flexion_max_deg: expected a number of degrees"),
+            std::string::npos)
+      << validate.output;
+}
+
+// The default scenario's valve_wheel is ok with the humanoid table; an elbow that cannot bend
+// past 5 degrees cannot reach it, and the JSON says which limits the character had.
+TEST(PointIkLimits, AStiffElbowMakesTheTargetUnreachable) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  DEIXIS_REQUIRE_PLUGIN("ik");
+  const nlohmann::json table = point_json("");
+  ASSERT_EQ(table["status"], "ok") << table.dump(2);
+  EXPECT_TRUE(table["character"]["ik_limits"].is_null());
+  const std::string stiff = write_file("stiff_elbow.json", R"({"elbow_flexion_max_deg": 5})");
+  const nlohmann::json flag = point_json("--ik-limits " + stiff);
+  EXPECT_EQ(flag["status"], "unreachable") << flag.dump(2);
+  EXPECT_GT(flag["final_error_mm"].get<double>(), 1.0);
+  EXPECT_EQ(flag["character"]["ik_limits"], nlohmann::json::parse(R"({"elbow_flexion_max_deg": 5.0})"));
+
+  // The same limits on the scenario's character; --character (another character) leaves them behind.
+  const std::string scenario = scenario_with_limits("stiff_scenario.json", {{"elbow_flexion_max_deg", 5}});
+  const nlohmann::json from_scenario = point_json("--scenario " + scenario);
+  EXPECT_EQ(from_scenario["status"], "unreachable") << from_scenario.dump(2);
+  EXPECT_EQ(from_scenario["final_error_mm"], flag["final_error_mm"]);
+  const nlohmann::json other = point_json("--scenario " + scenario + " --character content/characters/trainer.glb");
+  EXPECT_EQ(other["status"], "ok") << other.dump(2);
+  EXPECT_TRUE(other["character"]["ik_limits"].is_null());
+}
+
+TEST(PointIkLimits, ABadFileIsAnErrorNamingTheFileAndField) {
+  const std::string bad = write_file("bad_limits.json", R"({"elbow_flexion_max_deg": "stiff"})");
+  auto result = test::run_deixis("point --target valve_wheel --ik-limits " + bad, true);
+  EXPECT_EQ(result.exit_code, 1) << result.output;
+  EXPECT_NE(result.output.find("--ik-limits " + bad + ": /elbow_flexion_max_deg: expected a number"), std::string::npos)
+      << result.output;
+  const std::string missing = scratch("no_such_limits.json").string();
+  result = test::run_deixis("point --target valve_wheel --ik-limits " + missing, true);
+  EXPECT_EQ(result.exit_code, 1) << result.output;
+  EXPECT_NE(result.output.find(missing + ": no such file"), std::string::npos) << result.output;
+}
+
+std::string run_status(const std::string& args) {
+  const fs::path report = scratch("run_report.json");
+  fs::remove(report);
+  auto run = test::run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + std::string(DEIXIS_BIN_DIR) +
+                               "/deixis run --size 160x120 --frames 2 --frames-dir - --select valve_wheel --report " +
+                               report.string() + " " + args);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream in(report);
+  const nlohmann::json json = nlohmann::json::parse(in, nullptr, false);
+  return json.is_discarded() ? "no report" : json.value("status", "no status");
+}
+
+// `deixis run` points with the scenario character's limits, and --ik-limits replaces them.
+TEST(RunIkLimits, TheCharactersLimitsReachPointing) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  DEIXIS_REQUIRE_PLUGIN("ik");
+  const std::string scenario = scenario_with_limits("run_stiff.json", {{"elbow_flexion_max_deg", 5}});
+  EXPECT_EQ(run_status("--scenario " + scenario), "unreachable");
+  const std::string table = write_file("table.json", "{}");
+  EXPECT_EQ(run_status("--scenario " + scenario + " --ik-limits " + table), "ok");
+}
+
+// The demonstration adds takes on the trainer's skeleton: another character is refused, not ignored.
+TEST(RunDemonstrate, CharacterIsAUsageError) {
+  auto run = test::run_deixis("run --offscreen --frames 1 --demonstrate --character content/characters/trainer.glb", true);
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("--demonstrate --character content/characters/trainer.glb: a demonstration adds takes "
+                            "on the trainer's skeleton"),
+            std::string::npos)
+      << run.output;
+}
+
+}  // namespace
+}  // namespace dx
