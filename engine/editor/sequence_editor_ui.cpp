@@ -93,6 +93,7 @@ void SequenceEditorUi::draw(EditSession& session, size_t& chosen) {
   step_buttons(session, chosen);
   step_fields(session, chosen);
   ui_trace::state("sequence_steps", std::to_string(session.scenario().sequences[chosen].steps.size()).c_str());
+  ui_trace::state("sequence_chosen_step", std::to_string(step_).c_str());
 }
 
 void SequenceEditorUi::sequence_buttons(EditSession& session, size_t& chosen) {
@@ -145,6 +146,7 @@ void SequenceEditorUi::step_buttons(EditSession& session, size_t sequence) {
   const size_t count = session.scenario().sequences[sequence].steps.size();
   ImGui::BeginDisabled(step_ == 0);
   if (ImGui::ArrowButton("##up", ImGuiDir_Up) && session.move_step(sequence, step_, -1)) --step_;
+  ui_trace::item_rect("sequence_up_button");
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(step_ + 1 >= count);

@@ -1,7 +1,7 @@
 // The Sequence panel's editing in a real window under Xvfb, driven by real X input events
-// (xdotool): Add step in the panel, then Ctrl+S. The saved file holds the
-// default room with exactly one more step (a point step at the first selectable object, after
-// the chosen first step) and nothing else changed. Where to click comes from the UI trace
+// (xdotool): Add step in the panel, the up arrow, then Ctrl+S. The saved file holds the
+// default room with exactly one more step (a point step at the first selectable object, added
+// after the chosen first step and moved up before it) and nothing else changed. Where to click comes from the UI trace
 // (DEIXIS_UI_TRACE: the button's rectangle, the step count, the unsaved flag).
 #include <gtest/gtest.h>
 
@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 constexpr Seconds kTimeout{60};  // lavapipe under Xvfb on a loaded 2-core machine: seconds per step
 
-TEST(SequenceWindow, AddStepInTheSequencePanelThenSaveWritesExactlyThatStep) {
+TEST(SequenceWindow, AddAStepMoveItUpAndSaveWritesExactlyThat) {
   if (!have_program("Xvfb")) GTEST_SKIP() << "Xvfb not installed (tools/bootstrap.sh installs xvfb)";
   if (!have_program("xdotool")) GTEST_SKIP() << "xdotool not installed (tools/bootstrap.sh installs it)";
   const fs::path dir = temp_path("deixis_sequence_window_", "add_step"), file = dir / "room.json";
@@ -54,6 +54,12 @@ TEST(SequenceWindow, AddStepInTheSequencePanelThenSaveWritesExactlyThatStep) {
   ASSERT_TRUE(input.click(*window, add->centre_x(), add->centre_y())) << input.output();
   ASSERT_TRUE(wait_until([&] { return trace.state("sequence_steps") == after; }, kTimeout)) << context();
   ASSERT_TRUE(wait_until([&] { return trace.state("edit_dirty") == "yes"; }, kTimeout)) << context();
+  // The new step is the chosen one (index 1): the up arrow moves it before the first.
+  ASSERT_TRUE(wait_until([&] { return trace.state("sequence_chosen_step") == "1"; }, kTimeout)) << context();
+  ASSERT_TRUE(wait_until([&] { return trace.rect("sequence_up_button").has_value(); }, kTimeout)) << context();
+  const auto up = trace.rect("sequence_up_button");
+  ASSERT_TRUE(input.click(*window, up->centre_x(), up->centre_y())) << input.output();
+  ASSERT_TRUE(wait_until([&] { return trace.state("sequence_chosen_step") == "0"; }, kTimeout)) << context();
 
   ASSERT_TRUE(press_key(input, trace, "ctrl+s", "key_S", "edit save key done", kTimeout)) << context();
   ASSERT_TRUE(wait_until([&] { return trace.state("edit_dirty") == "no"; }, kTimeout)) << context();
@@ -65,8 +71,8 @@ TEST(SequenceWindow, AddStepInTheSequencePanelThenSaveWritesExactlyThatStep) {
   for (const ScenarioObject& o : original->objects)
     if (o.selectable && first_target.empty()) first_target = o.name;
   SequenceStep added{SequenceStepType::kPoint, first_target, "", "", 0.5f};
-  expected.sequences[0].steps.insert(expected.sequences[0].steps.begin() + 1, added);
-  EXPECT_EQ(*saved, expected) << "one point step at " << first_target << " after step 1, nothing else";
+  expected.sequences[0].steps.insert(expected.sequences[0].steps.begin(), added);
+  EXPECT_EQ(*saved, expected) << "one point step at " << first_target << " before the first, nothing else";
 }
 
 }  // namespace
