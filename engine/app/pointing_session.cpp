@@ -302,7 +302,9 @@ nlohmann::ordered_json PointingSession::report_json() const {
     out["character"] = {{"file", character_->file},
                         {"retargeted", retargeted_.last_report().retargeted},
                         {"roles", retargeted_.last_report().roles},
-                        {"translation_scale", retargeted_.last_report().translation_scale}};
+                        {"translation_scale", retargeted_.last_report().translation_scale},
+                        {"ik_limits", options_.ik_limits ? nlohmann::ordered_json(character_arm_limits_json(*options_.ik_limits))
+                                                         : nullptr}};  // null: the humanoid table
   if (state_.object.empty()) return out;
   out["target"] = state_.object;
   out["target_world"] = vec_json(state_.target_world);

@@ -163,7 +163,8 @@ TEST(PointIkLimits, ABadFileIsAnErrorNamingTheFileAndField) {
   EXPECT_NE(result.output.find(missing + ": no such file"), std::string::npos) << result.output;
 }
 
-std::string run_status(const std::string& args) {
+// The run report's status, and the limits it says the character pointed with.
+std::pair<std::string, nlohmann::json> run_status(const std::string& args) {
   const fs::path report = scratch("run_report.json");
   fs::remove(report);
   auto run = test::run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + std::string(DEIXIS_BIN_DIR) +
@@ -172,7 +173,8 @@ std::string run_status(const std::string& args) {
   EXPECT_EQ(run.exit_code, 0) << run.output;
   std::ifstream in(report);
   const nlohmann::json json = nlohmann::json::parse(in, nullptr, false);
-  return json.is_discarded() ? "no report" : json.value("status", "no status");
+  if (json.is_discarded()) return {"no report", nullptr};
+  return {json.value("status", "no status"), json.contains("character") ? json["character"]["ik_limits"] : "no character"};
 }
 
 // `deixis run` points with the scenario character's limits, and --ik-limits replaces them.
@@ -180,9 +182,13 @@ TEST(RunIkLimits, TheCharactersLimitsReachPointing) {
   DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   DEIXIS_REQUIRE_PLUGIN("ik");
   const std::string scenario = scenario_with_limits("run_stiff.json", {{"elbow_flexion_max_deg", 5}});
-  EXPECT_EQ(run_status("--scenario " + scenario), "unreachable");
+  const auto stiff = run_status("--scenario " + scenario);
+  EXPECT_EQ(stiff.first, "unreachable");
+  EXPECT_EQ(stiff.second, nlohmann::json::parse(R"({"elbow_flexion_max_deg": 5.0})"));
   const std::string table = write_file("table.json", "{}");
-  EXPECT_EQ(run_status("--scenario " + scenario + " --ik-limits " + table), "ok");
+  const auto replaced = run_status("--scenario " + scenario + " --ik-limits " + table);
+  EXPECT_EQ(replaced.first, "ok");
+  EXPECT_EQ(replaced.second, nlohmann::json::object());
 }
 
 // The demonstration adds takes on the trainer's skeleton: another character is refused, not ignored.
