@@ -18,6 +18,7 @@ void EditorFeature::Impl::panel() {
   ImGui::SetNextWindowPos(ImVec2(504.0f, 8.0f), ImGuiCond_FirstUseEver);  // right of the Scene and Sequence panels, over the sky
   ImGui::SetNextWindowSize(ImVec2(320.0f, 0.0f), ImGuiCond_FirstUseEver);
   ImGui::Begin(title.c_str());
+  ui_trace::state("edit_typing", ImGui::GetIO().WantTextInput ? "yes" : "no");  // a text field has the keys
   file_section();
   if (!message.empty()) {
     if (message_is_error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
@@ -90,6 +91,7 @@ void EditorFeature::Impl::object_fields(size_t index) {
   ScenarioTransform t = o.transform;
   const bool moved = ImGui::DragFloat3("Position", &t.position.x, 0.01f);
   if (const uint64_t key = field_key(); moved) report(session.set_transform(target, t, key));
+  ui_trace::item_rect("edit_position_field");
   const bool turned = ImGui::DragFloat3("Rotation", &t.rotation_deg.x, 0.5f);
   if (const uint64_t key = field_key(); turned) report(session.set_transform(target, t, key));
   const bool scaled = ImGui::DragFloat3("Scale", &t.scale.x, 0.01f);

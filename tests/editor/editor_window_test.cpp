@@ -461,6 +461,40 @@ TEST_F(EditorWindow, ATypedPropPathIsPlacedWhereTheFloorIsClicked) {
   EXPECT_EQ(saved->objects.size(), original_.objects.size() + 1);
 }
 
+// The panel's numeric fields: Ctrl+click on Position's X, type 0.5 and Enter: the object is at
+// x = 0.5 and nothing else moved; the typing is one undo step.
+TEST_F(EditorWindow, TypingANumberIntoPositionMovesTheObjectThere) {
+  ASSERT_NO_FATAL_FAILURE(start_editor());
+  const ScenarioObject* object = original_.object(kObject);
+  ASSERT_NE(object, nullptr);
+  ASSERT_NO_FATAL_FAILURE(select_by_click(*object));
+  ASSERT_TRUE(wait_until([&] { return trace_->rect("edit_position_field").has_value(); }, kTimeout)) << context();
+  const auto field = *trace_->rect("edit_position_field");
+  ASSERT_TRUE(input_->key_down("ctrl"));  // Ctrl+click: the X component turns into a text field
+  const bool clicked = input_->click(window_, field.x0 + 12, field.centre_y());
+  ASSERT_TRUE(input_->key_up("ctrl"));
+  ASSERT_TRUE(clicked) << input_->output();
+  ASSERT_TRUE(shows("edit_typing", "yes")) << context();
+  ASSERT_TRUE(xdotool("type --delay 20 0.5")) << "xdotool type failed";
+  ASSERT_TRUE(wait_until([&] { return parse_vec3(trace_->state("edit_position")).x == 0.5f; }, kTimeout)) << context();
+  ASSERT_TRUE(input_->key_down("Return"));  // held until seen: ImGui samples keys once a frame
+  const bool entered = shows("edit_typing", "no");
+  ASSERT_TRUE(input_->key_up("Return"));
+  ASSERT_TRUE(entered) << "Enter did not end the typing\n" << context();
+  const glm::vec3 start = object->transform.position;
+  const glm::vec3 typed = parse_vec3(trace_->state("edit_position"));
+  EXPECT_EQ(typed.y, start.y);
+  EXPECT_EQ(typed.z, start.z);
+  ASSERT_TRUE(ctrl_press('z', "edit undo key done")) << context();
+  EXPECT_EQ(parse_vec3(trace_->state("edit_position")), start) << "one undo step for the whole typing\n" << context();
+  ASSERT_TRUE(shows("edit_dirty", "no")) << context();
+  // The panel keeps the keyboard (Escape is ImGui's there): a click on the view between the
+  // Editor and Pointing panels (the sky over the walls: it selects nothing) gives it back.
+  ASSERT_TRUE(input_->click(window_, 890, 200)) << input_->output();
+  ASSERT_TRUE(logged("edit select none")) << context();
+  EXPECT_EQ(end_with_escape(*input_, *deixis_, kTimeout), "");
+}
+
 // A file the strict loader refuses is not opened: exit 1, the file and the JSON path named (the
 // window had attached: this once crashed at exit). Without a window --edit is refused.
 TEST_F(EditorWindow, ALoaderErrorNamesTheJsonPathAndExits1) {
