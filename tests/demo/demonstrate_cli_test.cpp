@@ -34,10 +34,12 @@ const char* const kRightExamples[] = {"point_right_high_near", "point_right_high
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
-// The simulated vest playing the clip, looped: loop n's segment ends early in loop n + 1.
+// The simulated vest playing the clip, looped: loop n's segment ends early in loop n + 1. Its
+// T-pose lasts 4 s so that `run`'s calibration (requested at 0.5 s, taken after the vest's 3 s
+// countdown) still sees it; then the clip's first pose for 3 s, the rest before the motion.
 std::string vest_device(const std::string& buttons) {
   return "--device \"sim_device motion=" + (kDir / "clips" / (kClip + ".bvh")).string() +
-         " clock=virtual loop=1 noise_deg=0.5 settle_s=3 buttons=" + buttons + "\"";
+         " clock=virtual loop=1 noise_deg=0.5 tpose_s=4 settle_s=3 buttons=" + buttons + "\"";
 }
 
 struct Example {
@@ -104,7 +106,7 @@ class DemonstrateCli : public ::testing::Test {
     return nlohmann::json::parse(r.output, nullptr, false);
   }
 
-  static constexpr double kTPoseS = 2.0 + 3.0;  // the simulated vest's T-pose and settling before the motion
+  static constexpr double kTPoseS = 4.0 + 3.0;  // the simulated vest's T-pose and settling before the motion
   static inline double clip_duration_s_ = 0;
   fs::path db_;
 };
@@ -238,9 +240,13 @@ TEST_F(DemonstrateCli, RunDemonstratePlaysTheCandidateBesideItsSynthesis) {
   ASSERT_TRUE(d.contains("comparison")) << "B made no comparison\n" << d.dump(2);
   EXPECT_EQ(d["comparison"]["status"], "ok") << d.dump(2);
   EXPECT_TRUE(d["comparison"]["playing"].get<bool>()) << d.dump(2);
-  // The target lies on the candidate's finger ray: to the trainer's right (-X in the world, the
-  // trainer faces +Z), as the demonstrated clip points.
-  EXPECT_LT(d["comparison"]["target"][0].get<double>(), -0.5) << d.dump(2);
+  // The target lies on the candidate's finger ray, 2 m from the shoulder: to the trainer's
+  // right (-X in the world, the trainer faces +Z), forward and at about shoulder height, as the
+  // demonstrated clip points (a calibration taken with the arm hanging points it up and back).
+  const auto& target = d["comparison"]["target"];
+  EXPECT_LT(target[0].get<double>(), -0.5) << d.dump(2);
+  EXPECT_GT(target[2].get<double>(), 0.5) << d.dump(2);
+  EXPECT_NEAR(target[1].get<double>(), 1.35, 0.45) << d.dump(2);
   EXPECT_EQ(d["examples"], 25) << "Plus stored one example, B changes nothing";
 }
 

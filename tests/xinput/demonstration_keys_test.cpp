@@ -62,12 +62,13 @@ class DemonstrationWindow : public ::testing::Test {
   fs::path clip() const { return dir_ / "clips" / (kClip + ".bvh"); }
   fs::path db() const { return dir_ / "demonstration.db"; }
 
-  // Calibrated from the simulated vest's T-pose (it holds one for settle_s before playing).
+  // Calibrated from the simulated vest's T-pose: it lasts 4 s, past the calibration requested
+  // at 0.5 s and taken after the vest's 3 s countdown; then the clip's first pose for settle_s.
   void start_run() {
     const std::string command = "exec env -u DEIXIS_PLUGIN_PATH " + std::string(DEIXIS_BIN_DIR) +
                                 "/deixis run --demonstrate --db " + q(db()) +
                                 " --cluster point --calibrate-at 0.5 --size 1000x720 --no-vsync --device 'sim_device motion=" +
-                                clip().string() + " clock=monotonic loop=1 settle_s=3 buttons=none'";
+                                clip().string() + " clock=monotonic loop=1 tpose_s=4 settle_s=3 buttons=none'";
     deixis_ = std::make_unique<ChildProcess>(
         command, dir_ / "deixis.log",
         std::vector<std::string>{"DISPLAY=" + xvfb_->display(), "DEIXIS_UI_TRACE=" + (dir_ / "ui_trace.txt").string()});
