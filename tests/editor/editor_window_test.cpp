@@ -1,7 +1,8 @@
 // The editor in a real window under Xvfb, driven by real X input events (xdotool, XTEST), as
 // issue 12 asks: click an object, drag its X arrow, undo, redo, save with Ctrl+S; the saved file
 // has the moved position and nothing else changed, and the last frame shows the handles; drag a
-// tilted object's X ring; the unsaved-changes prompt's three answers.
+// tilted object's X ring; the unsaved-changes prompt's three answers; the coverage feedback for
+// a selected object out of reach.
 // Where to click comes from the test's own projection of the scenario's camera (the editor's
 // ViewProjection) and from the editor's debug trace (DEIXIS_UI_TRACE: handle positions, the
 // selection, the drag); outcomes from the file the editor saved and the --screenshot it wrote.
@@ -79,7 +80,8 @@ class EditorWindow : public ::testing::Test {
 
   // Saves `room` as the file the editor opens, and keeps what the loader reads back of it.
   void write_room(const Scenario& room) {
-    ASSERT_TRUE(save_scenario(file().string(), room));
+    const auto saved = save_scenario(file().string(), room);
+    ASSERT_TRUE(saved) << saved.message();
     auto copy = load_scenario(file().string());
     ASSERT_TRUE(copy) << copy.error().message;
     original_ = *copy;
@@ -101,7 +103,8 @@ class EditorWindow : public ::testing::Test {
   // Starts the editor and waits for its window. When deixis finds no X server on the display
   // Xvfb reported (seen once with other test runs starting servers at the same moment: the
   // number was taken or dropped), a fresh server is started, up to three times.
-  void start_editor() {
+  // `selection`: what the editor selects first (a run started with --select names it).
+  void start_editor(const std::string& selection = "none") {
     for (int attempt = 0; attempt < 3 && window_.empty(); ++attempt) {
       if (attempt > 0) ASSERT_NO_FATAL_FAILURE(start_xvfb());
       launch();
@@ -111,13 +114,14 @@ class EditorWindow : public ::testing::Test {
                                         deixis_->log_text().c_str());
     }
     ASSERT_FALSE(window_.empty()) << "no Deixis window on " << xvfb_->display() << "\n" << context();
-    ASSERT_TRUE(shows("edit_selection", "none")) << "the editor never drew\n" << context();
+    ASSERT_TRUE(shows("edit_selection", selection)) << "the editor never drew with " << selection << " selected\n" << context();
   }
 
   void launch() {
     const std::string command = "exec env -u DEIXIS_PLUGIN_PATH " + std::string(DEIXIS_BIN_DIR) + "/deixis run --edit --scenario " +
                                 file().string() + " --size " + std::to_string(kWidth) + "x" + std::to_string(kHeight) +
-                                " --no-vsync --no-msaa --screenshot " + screenshot().string() + " --report " + report().string();
+                                " --no-vsync --no-msaa --screenshot " + screenshot().string() + " --report " + report().string() +
+                                extra_args_;
     deixis_ = std::make_unique<ChildProcess>(
         command, dir_ / "deixis.log",
         std::vector<std::string>{"DISPLAY=" + xvfb_->display(), "DEIXIS_UI_TRACE=" + (dir_ / "ui_trace.txt").string()});
@@ -233,6 +237,7 @@ class EditorWindow : public ::testing::Test {
   std::unique_ptr<UiTrace> trace_;
   std::unique_ptr<ChildProcess> deixis_;
   std::string window_;
+  std::string extra_args_;  // appended to the run command line
 };
 
 TEST_F(EditorWindow, ClickDragUndoRedoSaveMovesOnlyThatObject) {
@@ -508,6 +513,27 @@ TEST_F(EditorWindow, ALoaderErrorNamesTheJsonPathAndExits1) {
                                               file().string());
   EXPECT_EQ(offscreen.exit_code, 1) << offscreen.output;
   EXPECT_NE(offscreen.output.find("--edit needs a window"), std::string::npos) << offscreen.output;
+}
+
+// Selecting an object the gestures cannot reach, even turning (a lamp straight above the
+// trainer), says so while editing: the pointing status and the coverage feedback naming where
+// demonstrations are missing, which the Pointing panel draws from the same state as --report.
+TEST_F(EditorWindow, SelectingAnObjectOutOfCoverageSaysWhereToDemonstrate) {
+  Scenario room = original_;
+  ScenarioObject lamp = *room.object(kObject);
+  lamp.name = "hanging_lamp";
+  lamp.transform.position = room.character.transform.position + glm::vec3(0.0f, 3.5f, 0.3f);
+  room.objects.push_back(lamp);
+  ASSERT_NO_FATAL_FAILURE(write_room(room));
+  extra_args_ = " --select hanging_lamp";
+  ASSERT_NO_FATAL_FAILURE(start_editor("hanging_lamp"));
+  EXPECT_EQ(end_with_escape(*input_, *deixis_, kTimeout), "");
+  std::ifstream report_file(report());
+  const nlohmann::json pointing = nlohmann::json::parse(report_file, nullptr, false);
+  ASSERT_TRUE(pointing.is_object()) << "no report at " << report();
+  EXPECT_EQ(pointing.value("target", ""), "hanging_lamp") << pointing.dump();
+  EXPECT_EQ(pointing.value("status", ""), "insufficient_examples") << pointing.dump();
+  EXPECT_NE(pointing.value("reason", "").find("demonstrate more gestures towards"), std::string::npos) << pointing.dump();
 }
 
 }  // namespace
