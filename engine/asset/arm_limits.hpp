@@ -14,7 +14,7 @@
 namespace dx {
 
 // Degrees; the defaults are the humanoid table (plugins/ik's ArmLimits::humanoid(), checked
-// field by field in tests/asset). `given` records which fields the author wrote, so saving writes
+// field by field in tests/arm_limits). `given` records which fields the author wrote, so saving writes
 // back exactly those and the others keep following the table.
 struct CharacterArmLimits {
   bool enabled = true;  // false: no limits

@@ -191,6 +191,14 @@ TEST(RunIkLimits, TheCharactersLimitsReachPointing) {
   EXPECT_EQ(replaced.second, nlohmann::json::object());
 }
 
+// Limits for a trainer that never points would be read by nothing: refused, not ignored.
+TEST(RunIkLimits, WithoutPointingIsAUsageError) {
+  const std::string table = write_file("unused.json", "{}");
+  auto run = test::run_deixis("run --offscreen --frames 1 --no-pointing --ik-limits " + table, true);
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("--ik-limits excludes --no-pointing"), std::string::npos) << run.output;
+}
+
 // The demonstration adds takes on the trainer's skeleton: another character is refused, not ignored.
 TEST(RunDemonstrate, CharacterIsAUsageError) {
   auto run = test::run_deixis("run --offscreen --frames 1 --demonstrate --character content/characters/trainer.glb", true);

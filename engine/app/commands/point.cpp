@@ -385,7 +385,7 @@ void setup_point(CLI::App& root, AppContext& context) {
   cmd->add_option("--mapping", job->mapping, "Humanoid mapping file for --character (JSON: role -> joint name)");
   cmd->add_option("--ik-limits", job->ik_limits,
                   "The character's arm joint limits (JSON: fields that differ from the humanoid table, docs/ik.md; "
-                  "default: the scenario character's ik_limits)");
+                  "default: the scenario character's ik_limits, when that character points)");
   cmd->add_option("--out", job->out, "Write the gesture as a glTF animation (.glb/.gltf)");
   cmd->add_option("--render", job->render, "Draw the stroke frame with cone and finger ray (PNG)");
   cmd->add_flag("--no-turn", job->no_turn, "Never turn towards targets the examples do not cover");

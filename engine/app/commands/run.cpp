@@ -347,10 +347,12 @@ void setup(CLI::App& root, AppContext& context) {
   add_device_options(command, *job);
   command->add_option("--db", job->db, "Gesture database for pointing")->capture_default_str();
   command->add_option("--cluster", job->cluster, "Cluster of pointing examples")->capture_default_str();
-  command->add_option("--ik-limits", job->ik_limits,
+  CLI::Option* limits_option = command->add_option("--ik-limits", job->ik_limits,
                       "The pointing character's arm joint limits (JSON: fields that differ from the humanoid table, "
-                      "docs/ik.md; default: the scenario character's ik_limits)");
-  command->add_flag("--no-pointing", job->no_pointing, "Selecting an object does not make the trainer point");
+                      "docs/ik.md; default: the scenario character's ik_limits, when that character points)");
+  CLI::Option* no_pointing =
+      command->add_flag("--no-pointing", job->no_pointing, "Selecting an object does not make the trainer point");
+  limits_option->excludes(no_pointing);
   command->add_flag("--hold-stroke", job->hold_stroke, "Hold the stroke posture instead of returning to rest");
   command->add_flag("--demonstrate", job->demonstrate,
                     "Programming by demonstration: the Demonstration panel, keys and the remote's buttons change --db "
