@@ -439,6 +439,28 @@ TEST(RetargetPoint, RunWithACharacterLackingARoleFailsNamingIt) {
 // `render sequence` draws and points with the scenario's character, or --character instead: the
 // cluster is retargeted to the character drawn and the finger ray at the stroke reaches the
 // target (the summary's ray, from the retargeted skeleton); a character lacking a role fails.
+// A demonstration stores its takes as the trainer's: a scenario whose own character is another
+// one is refused (exit 1, naming it), as --demonstrate --character is; the trainer's is accepted.
+TEST(RetargetPoint, DemonstratingInAScenarioWithAnotherCharacterIsRefused) {
+  REQUIRE_RETARGET_PLUGINS();
+  const std::string other = other_body_vrm1("demonstrate_other.gltf");
+  std::ifstream in(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
+  nlohmann::json scenario = nlohmann::json::parse(in);
+  scenario["character"]["model"] = fs::path(other).filename().string();
+  const fs::path scenario_path = scratch("demonstrate_other.json");
+  std::ofstream(scenario_path) << scenario.dump(2);
+  const std::string run = "run --offscreen --frames 1 --frames-dir - --demonstrate --db " + scratch("demo.db").string() +
+                          " --device \"sim_device buttons=none\" --scenario ";
+  auto refused = test::run_deixis(run + scenario_path.string(), true);
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_NE(refused.output.find("the scenario's character " + (scenario_path.parent_path() / fs::path(other).filename()).string() +
+                                " is not the trainer"),
+            std::string::npos)
+      << refused.output;
+  auto accepted = test::run_deixis(run + std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json", true);
+  EXPECT_EQ(accepted.exit_code, 0) << accepted.output;
+}
+
 TEST(RetargetPoint, RenderSequenceRetargetsToTheScenariosCharacterOrCharacter) {
   REQUIRE_RETARGET_PLUGINS();
   const std::string named = other_body_vrm1("sequence_scenario.gltf"), flag = other_body_vrm1("sequence_flag.gltf");

@@ -211,8 +211,23 @@ struct RunJob {
     choose_stage_character(options, app.stage.character_path, scenario ? &*scenario : nullptr);
   }
 
+  // The demonstration's takes are stored as the trainer's (see the --character check): a
+  // scenario whose own character is another one is refused for the same reason.
+  Status check_demonstrated_character() const {
+    PointingOptions chosen;
+    set_pointing_character(chosen);
+    if (chosen.character_path.empty()) return {};
+    std::error_code ec;
+    const auto trainer = std::filesystem::weakly_canonical(resolve_content_path("content/characters/trainer.glb"), ec);
+    if (std::filesystem::weakly_canonical(chosen.character_path, ec) == trainer) return {};
+    return make_error("--demonstrate: the scenario's character {} is not the trainer: a demonstration adds takes on "
+                      "the trainer's skeleton to the cluster; demonstrate in a scenario with the trainer",
+                      chosen.character_path);
+  }
+
   // The demonstration writes to --db; the shipped database is not written: a copy in out/ is.
   Result<std::unique_ptr<DemonstrationFeature>> make_demonstration(runtime::App& runtime_app) {
+    if (Status s = check_demonstrated_character(); !s) return s.error();
     auto action = demo::parse_auto_action(auto_action);
     if (!action) return action.error();
     if (db == "content/gestures/default.db") {
