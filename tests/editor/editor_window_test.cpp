@@ -26,6 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr Seconds kTimeout{60};  // lavapipe under Xvfb on a loaded 2-core machine: seconds per step
+constexpr const char* kScreen = "1600x1200x24";  // the Xvfb screen
 constexpr int kWidth = 1280, kHeight = 960;  // the default panels leave the middle of the room free
 const char* const kObject = "fire_extinguisher";  // clear of every panel at this size
 
@@ -90,7 +91,7 @@ class EditorWindow : public ::testing::Test {
   void start_xvfb() {
     std::string error;
     xvfb_.reset();
-    xvfb_ = Xvfb::start("1600x1200x24", error);
+    xvfb_ = Xvfb::start(kScreen, error);
     ASSERT_TRUE(xvfb_) << error;
     input_ = std::make_unique<XInput>(xvfb_->display());
   }
@@ -100,31 +101,26 @@ class EditorWindow : public ::testing::Test {
   fs::path report() const { return dir_ / "report.json"; }  // run --report: what the trainer pointed at last
   std::string context() const { return "trace:\n" + trace_->text() + "deixis:\n" + (deixis_ ? deixis_->log_text() : ""); }
 
-  // Starts the editor and waits for its window. When deixis finds no X server on the display
-  // Xvfb reported (seen once with other test runs starting servers at the same moment: the
-  // number was taken or dropped), a fresh server is started, up to three times.
-  // `selection`: what the editor selects first (a run started with --select names it).
+  // Starts the editor and waits for its window (a fresh server when the first run found none:
+  // start_windowed_run); `selection`: what the editor selects first (--select names it).
   void start_editor(const std::string& selection = "none") {
-    for (int attempt = 0; attempt < 3 && window_.empty(); ++attempt) {
-      if (attempt > 0) ASSERT_NO_FATAL_FAILURE(start_xvfb());
-      launch();
-      wait_until([&] { return !deixis_->running() || !(window_ = input_->find_window("Deixis", Seconds(0.2)).value_or("")).empty(); },
-                 kTimeout);
-      if (window_.empty()) std::fprintf(stderr, "attempt %d: no window on %s:\n%s", attempt + 1, xvfb_->display().c_str(),
-                                        deixis_->log_text().c_str());
-    }
-    ASSERT_FALSE(window_.empty()) << "no Deixis window on " << xvfb_->display() << "\n" << context();
+    WindowedRun session{std::move(xvfb_), std::move(input_), nullptr, ""};
+    const std::string failed = start_windowed_run(session, kScreen, [&](const std::string& display) { return launch(display); },
+                                                  kTimeout);
+    xvfb_ = std::move(session.xvfb);
+    input_ = std::move(session.input);
+    deixis_ = std::move(session.run);
+    window_ = session.window;
+    ASSERT_TRUE(failed.empty()) << failed;
     ASSERT_TRUE(shows("edit_selection", selection)) << "the editor never drew with " << selection << " selected\n" << context();
   }
 
-  void launch() {
+  std::unique_ptr<ChildProcess> launch(const std::string& display) const {
     const std::string command = "exec env -u DEIXIS_PLUGIN_PATH " + std::string(DEIXIS_BIN_DIR) + "/deixis run --edit --scenario " +
                                 file().string() + " --size " + std::to_string(kWidth) + "x" + std::to_string(kHeight) +
                                 " --no-vsync --no-msaa --screenshot " + screenshot().string() + " --report " + report().string() +
                                 extra_args_;
-    deixis_ = std::make_unique<ChildProcess>(
-        command, dir_ / "deixis.log",
-        std::vector<std::string>{"DISPLAY=" + xvfb_->display(), "DEIXIS_UI_TRACE=" + (dir_ / "ui_trace.txt").string()});
+    return launch_traced(command, dir_, display);
   }
 
   bool shows(const std::string& state, const std::string& value) {

@@ -31,18 +31,18 @@ TEST(SequenceWindow, AddAStepMoveItUpAndSaveWritesExactlyThat) {
   auto original = load_scenario(file.string());
   ASSERT_TRUE(original) << original.error().message;
 
-  std::string error;
-  auto xvfb = Xvfb::start("1600x1200x24", error);
-  ASSERT_TRUE(xvfb) << error;
-  XInput input(xvfb->display());
   UiTrace trace(dir / "ui_trace.txt");
-  ChildProcess deixis("exec env -u DEIXIS_PLUGIN_PATH " + std::string(DEIXIS_BIN_DIR) + "/deixis run --edit --scenario " +
-                          file.string() + " --size 1280x960 --no-vsync --no-msaa",
-                      dir / "deixis.log",
-                      {"DISPLAY=" + xvfb->display(), "DEIXIS_UI_TRACE=" + (dir / "ui_trace.txt").string()});
+  WindowedRun x;
+  const std::string failed = start_windowed_run(x, "1600x1200x24", [&](const std::string& display) {
+    return launch_traced("exec env -u DEIXIS_PLUGIN_PATH " + std::string(DEIXIS_BIN_DIR) + "/deixis run --edit --scenario " +
+                             file.string() + " --size 1280x960 --no-vsync --no-msaa",
+                         dir, display);
+  }, kTimeout);
+  ASSERT_TRUE(failed.empty()) << failed;
+  XInput& input = *x.input;
+  ChildProcess& deixis = *x.run;
+  const std::optional<std::string> window = x.window;
   const auto context = [&] { return "trace:\n" + trace.text() + "deixis:\n" + deixis.log_text(); };
-  const std::optional<std::string> window = input.find_window("Deixis", kTimeout);
-  ASSERT_TRUE(window) << context();
 
   // The panel shows the first sequence (the tour) with its first step chosen.
   const ScenarioSequence& tour = original->sequences.at(0);

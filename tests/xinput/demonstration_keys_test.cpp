@@ -52,10 +52,6 @@ class DemonstrationWindow : public ::testing::Test {
     ASSERT_EQ(exported.exit_code, 0) << exported.output;
     ASSERT_TRUE(fs::exists(clip())) << exported.output;
     fs::copy_file(kDefaultDb, db());
-    std::string error;
-    xvfb_ = Xvfb::start("1280x1024x24", error);
-    ASSERT_TRUE(xvfb_) << error;
-    input_ = std::make_unique<XInput>(xvfb_->display());
     trace_ = std::make_unique<UiTrace>(dir_ / "ui_trace.txt");
   }
 
@@ -69,36 +65,30 @@ class DemonstrationWindow : public ::testing::Test {
                                 "/deixis run --demonstrate --db " + q(db()) +
                                 " --cluster point --calibrate-at 0.5 --size 1000x720 --no-vsync --device 'sim_device motion=" +
                                 clip().string() + " clock=monotonic loop=1 tpose_s=4 settle_s=3 buttons=none'";
-    deixis_ = std::make_unique<ChildProcess>(
-        command, dir_ / "deixis.log",
-        std::vector<std::string>{"DISPLAY=" + xvfb_->display(), "DEIXIS_UI_TRACE=" + (dir_ / "ui_trace.txt").string()});
-    window_ = input_->find_window("Deixis", kTimeout).value_or("");
-    ASSERT_FALSE(window_.empty()) << "no Deixis window on " << xvfb_->display() << "\n" << deixis_->log_text();
+    const std::string failed = start_windowed_run(x_, "1280x1024x24", [&](const std::string& display) { return launch_traced(command, dir_, display); }, kTimeout);
+    ASSERT_TRUE(failed.empty()) << failed;
     ASSERT_TRUE(shows("state demonstration ready")) << context();
-    ASSERT_TRUE(input_->move_pointer(window_, 700, 150)) << input_->output();  // keys go under the pointer
-    (void)input_->focus(window_);
+    ASSERT_TRUE(x_.input->move_pointer(x_.window, 700, 150)) << x_.input->output();  // keys go under the pointer
+    (void)x_.input->focus(x_.window);
   }
 
   bool press(const std::string& key, const std::string& state, const std::string& command) {
-    return press_key(*input_, *trace_, key, state, "demonstration " + command + " key", kTimeout);
+    return press_key(*x_.input, *trace_, key, state, "demonstration " + command + " key", kTimeout);
   }
   bool shows(const std::string& line) {
     return wait_until([&] { return trace_->has_line(line); }, kTimeout);
   }
   bool examples_shown(size_t n) { return shows("state demonstration_examples " + std::to_string(n)); }
-  std::string context() const { return "trace:\n" + trace_->text() + "deixis:\n" + deixis_->log_text(); }
+  std::string context() const { return "trace:\n" + trace_->text() + "deixis:\n" + x_.run->log_text(); }
 
   void quit() {
-    const std::string failed = end_with_escape(*input_, *deixis_, kTimeout);
+    const std::string failed = end_with_escape(*x_.input, *x_.run, kTimeout);
     ASSERT_TRUE(failed.empty()) << failed;
   }
 
   fs::path dir_;
-  std::unique_ptr<Xvfb> xvfb_;
-  std::unique_ptr<XInput> input_;
+  WindowedRun x_;  // the server, xdotool on it, the run and its window
   std::unique_ptr<UiTrace> trace_;
-  std::unique_ptr<ChildProcess> deixis_;
-  std::string window_;
 };
 
 TEST_F(DemonstrationWindow, KeysRecordPlayCreateAndUndo) {
@@ -108,7 +98,7 @@ TEST_F(DemonstrationWindow, KeysRecordPlayCreateAndUndo) {
   ASSERT_TRUE(shows("state vest calibrated")) << context();
   ASSERT_TRUE(examples_shown(before)) << context();
 
-  ASSERT_TRUE(press("a", "key_A", "toggle_recording")) << input_->output() << "\n" << context();
+  ASSERT_TRUE(press("a", "key_A", "toggle_recording")) << x_.input->output() << "\n" << context();
   ASSERT_TRUE(shows("state demonstration recording")) << context();
   ASSERT_TRUE(shows("state demonstration candidate")) << "the looped demonstration gave no candidate\n"
                                                               << context();

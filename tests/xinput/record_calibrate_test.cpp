@@ -58,10 +58,6 @@ class WindowInput : public ::testing::Test {
     dir_ = temp_path("deixis_xinput_test_", name);
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "recordings");
-    std::string error;
-    xvfb_ = Xvfb::start("1280x1024x24", error);
-    ASSERT_TRUE(xvfb_) << error;
-    input_ = std::make_unique<XInput>(xvfb_->display());
     trace_ = std::make_unique<UiTrace>(dir_ / "ui_trace.txt");
   }
 
@@ -71,29 +67,26 @@ class WindowInput : public ::testing::Test {
                                 "/deixis run --size 1000x720 --no-vsync --record-dir " + (dir_ / "recordings").string() +
                                 " --report " + report_path().string() + " --device 'sim_device motion=" + kMotion +
                                 " clock=monotonic'";
-    deixis_ = std::make_unique<ChildProcess>(
-        command, dir_ / "deixis.log",
-        std::vector<std::string>{"DISPLAY=" + xvfb_->display(), "DEIXIS_UI_TRACE=" + (dir_ / "ui_trace.txt").string()});
-    window_ = input_->find_window("Deixis", kTimeout).value_or("");
-    ASSERT_FALSE(window_.empty()) << "no Deixis window on " << xvfb_->display() << "\n" << deixis_->log_text();
+    const std::string failed = start_windowed_run(x_, "1280x1024x24", [&](const std::string& display) { return launch_traced(command, dir_, display); }, kTimeout);
+    ASSERT_TRUE(failed.empty()) << failed;
     ASSERT_TRUE(wait_until([&] { return trace_->rect("record_button") && trace_->rect("calibrate_button"); }, kTimeout))
-        << "the panels never drew their buttons\ntrace:\n" << trace_->text() << deixis_->log_text();
+        << "the panels never drew their buttons\ntrace:\n" << trace_->text() << x_.run->log_text();
     // Keys go to the window under the pointer (no window manager): put it on the 3D view.
-    ASSERT_TRUE(input_->move_pointer(window_, 700, 150)) << input_->output();
-    (void)input_->focus(window_);
+    ASSERT_TRUE(x_.input->move_pointer(x_.window, 700, 150)) << x_.input->output();
+    (void)x_.input->focus(x_.window);
   }
 
   // `key` (a lower-case letter's X keysym) until the UI logs `event` (x_session.hpp).
   bool press(const std::string& key, const std::string& event) {
     const std::string state = "key_" + std::string(1, char(std::toupper(static_cast<unsigned char>(key[0]))));
-    return press_key(*input_, *trace_, key, state, event, kTimeout);
+    return press_key(*x_.input, *trace_, key, state, event, kTimeout);
   }
 
   // Clicks the centre of widget `name`'s latest rectangle and waits until the UI logs `event`.
   bool click(const std::string& name, const std::string& event) {
     const size_t before = trace_->count("event " + event);
     const auto rect = trace_->rect(name);
-    if (!rect || !input_->click(window_, rect->centre_x(), rect->centre_y())) return false;
+    if (!rect || !x_.input->click(x_.window, rect->centre_x(), rect->centre_y())) return false;
     return wait_until([&] { return trace_->count("event " + event) > before; }, kTimeout);
   }
 
@@ -103,7 +96,7 @@ class WindowInput : public ::testing::Test {
 
   // Escape closes the window; the run writes its report and exits 0.
   void quit() {
-    const std::string failed = end_with_escape(*input_, *deixis_, kTimeout);
+    const std::string failed = end_with_escape(*x_.input, *x_.run, kTimeout);
     ASSERT_TRUE(failed.empty()) << failed;
   }
 
@@ -111,7 +104,7 @@ class WindowInput : public ::testing::Test {
   fs::path expect_recording_grows() {
     std::vector<fs::path> files;
     EXPECT_TRUE(wait_until([&] { return !(files = recordings(dir_ / "recordings")).empty(); }, kTimeout))
-        << "no .dxrec in " << (dir_ / "recordings") << "\n" << deixis_->log_text();
+        << "no .dxrec in " << (dir_ / "recordings") << "\n" << x_.run->log_text();
     if (files.empty()) return {};
     EXPECT_EQ(files.size(), 1u);
     const uintmax_t first = bytes_on_disk(files[0]);
@@ -145,20 +138,17 @@ class WindowInput : public ::testing::Test {
     return nlohmann::json::parse(std::ifstream(report_path()), nullptr, false);
   }
   fs::path report_path() const { return dir_ / "report.json"; }
-  std::string context() const { return "trace:\n" + trace_->text() + "deixis:\n" + deixis_->log_text(); }
+  std::string context() const { return "trace:\n" + trace_->text() + "deixis:\n" + x_.run->log_text(); }
 
   fs::path dir_;
-  std::unique_ptr<Xvfb> xvfb_;
-  std::unique_ptr<XInput> input_;
+  WindowedRun x_;  // the server, xdotool on it, the run and its window
   std::unique_ptr<UiTrace> trace_;
-  std::unique_ptr<ChildProcess> deixis_;
-  std::string window_;
 };
 
 // R starts and stops a recording; C counts down and calibrates; Escape ends the run.
 TEST_F(WindowInput, KeysRecordAndCalibrate) {
   ASSERT_NO_FATAL_FAILURE(start_run());
-  ASSERT_TRUE(press("r", "record start key")) << input_->output() << "\n" << context();
+  ASSERT_TRUE(press("r", "record start key")) << x_.input->output() << "\n" << context();
   const fs::path recording = expect_recording_grows();
   ASSERT_TRUE(press("r", "record stop key")) << context();
   ASSERT_FALSE(recording.empty());
@@ -183,13 +173,13 @@ TEST_F(WindowInput, KeysRecordAndCalibrate) {
 // at the rectangles the panels report; a run ended during the countdown reports it.
 TEST_F(WindowInput, ButtonsRecordAndCalibrate) {
   ASSERT_NO_FATAL_FAILURE(start_run());
-  ASSERT_TRUE(click("record_button", "record start button")) << input_->output() << "\n" << context();
+  ASSERT_TRUE(click("record_button", "record start button")) << x_.input->output() << "\n" << context();
   const fs::path recording = expect_recording_grows();
-  ASSERT_TRUE(click("record_button", "record stop button")) << input_->output() << "\n" << context();
+  ASSERT_TRUE(click("record_button", "record stop button")) << x_.input->output() << "\n" << context();
   ASSERT_FALSE(recording.empty());
   expect_recording_has_samples(recording);
 
-  ASSERT_TRUE(click("calibrate_button", "calibrate button")) << input_->output() << "\n" << context();
+  ASSERT_TRUE(click("calibrate_button", "calibrate button")) << x_.input->output() << "\n" << context();
   ASSERT_TRUE(trace_shows("state vest countdown")) << context();
   // At most a tenth of a second of scenario time passes per frame, so the 3 s countdown is still
   // running when the next frame sees Escape.

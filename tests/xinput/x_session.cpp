@@ -49,6 +49,41 @@ bool have_program(const std::string& program) {
   return run_command("command -v " + shell_quote(program) + " >/dev/null").exit_code == 0;
 }
 
+std::unique_ptr<ChildProcess> launch_traced(const std::string& command, const std::filesystem::path& dir,
+                                            const std::string& display) {
+  return std::make_unique<ChildProcess>(
+      command, dir / "deixis.log",
+      std::vector<std::string>{"DISPLAY=" + display, "DEIXIS_UI_TRACE=" + (dir / "ui_trace.txt").string()});
+}
+
+std::string start_windowed_run(WindowedRun& session, const std::string& screen,
+                               const std::function<std::unique_ptr<ChildProcess>(const std::string& display)>& launch,
+                               Seconds timeout) {
+  std::string failures;
+  session.window.clear();
+  for (int attempt = 0; attempt < 3 && session.window.empty(); ++attempt) {
+    if (!session.xvfb || attempt > 0) {
+      session.run.reset();
+      session.input.reset();
+      session.xvfb.reset();
+      std::string error;
+      session.xvfb = Xvfb::start(screen, error);
+      if (!session.xvfb) return failures + error;
+      session.input = std::make_unique<XInput>(session.xvfb->display());
+    }
+    session.run = launch(session.xvfb->display());
+    wait_until([&] {
+      if (!session.run->running()) return true;
+      session.window = session.input->find_window("Deixis", Seconds(0.2)).value_or("");
+      return !session.window.empty();
+    }, timeout);
+    if (session.window.empty())
+      failures += "attempt " + std::to_string(attempt + 1) + ": no Deixis window on " + session.xvfb->display() + ":\n" +
+                  session.run->log_text();
+  }
+  return session.window.empty() ? failures : "";
+}
+
 std::string end_with_escape(XInput& input, ChildProcess& run, Seconds timeout) {
   if (!input.key_down("Escape")) return "xdotool: " + input.output();
   const std::optional<int> status = run.wait_exit(timeout);

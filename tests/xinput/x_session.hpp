@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -108,6 +109,27 @@ bool have_program(const std::string& program);
 // (up to 3 times; the key is up either way).
 bool press_key(XInput& input, const UiTrace& trace, const std::string& key, const std::string& key_state,
                const std::string& event, Seconds timeout);
+
+// An X server, xdotool on it and a deixis run with its window, as the window tests hold them.
+struct WindowedRun {
+  std::unique_ptr<Xvfb> xvfb;
+  std::unique_ptr<XInput> input;
+  std::unique_ptr<ChildProcess> run;
+  std::string window;  // "" until the window "Deixis" is found
+};
+
+// `command` run on `display`, its output in DIR/deixis.log and its UI trace in DIR/ui_trace.txt.
+std::unique_ptr<ChildProcess> launch_traced(const std::string& command, const std::filesystem::path& dir,
+                                            const std::string& display);
+
+// Launches `launch(display)` on `session`'s server (started on `screen` when it has none) and
+// waits up to `timeout` for its window. When deixis finds no X server on the display Xvfb
+// reported (seen when other tests start servers at the same moment), it falls back to
+// offscreen and ends: a fresh server is started and the run launched again, up to three times.
+// "" when the window is up, else what happened (with the run's log).
+std::string start_windowed_run(WindowedRun& session, const std::string& screen,
+                               const std::function<std::unique_ptr<ChildProcess>(const std::string& display)>& launch,
+                               Seconds timeout);
 
 // Escape closes the window: "" when the run then exited 0 within `timeout`, else what happened
 // (with the run's log).
