@@ -33,6 +33,19 @@ fs::path scratch(const std::string& name) {
   return dir / name;
 }
 
+// The default scenario naming `character` (a file in scratch()) as its own, with `sequences`
+// when given, saved as scratch()/`file`.
+fs::path scenario_naming(const std::string& character, const std::string& file,
+                         const nlohmann::json& sequences = nullptr) {
+  std::ifstream in(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
+  nlohmann::json scenario = nlohmann::json::parse(in);
+  scenario["character"]["model"] = fs::path(character).filename().string();
+  if (!sequences.is_null()) scenario["sequences"] = sequences;
+  const fs::path path = scratch(file);
+  std::ofstream(path) << scenario.dump(2);
+  return path;
+}
+
 #define REQUIRE_RETARGET_PLUGINS()        \
   DEIXIS_REQUIRE_PLUGIN("retarget");      \
   DEIXIS_REQUIRE_PLUGIN("inverse_blending"); \
@@ -397,11 +410,7 @@ TEST(RetargetPoint, PointWithACharacterLackingARoleFailsNamingIt) {
 TEST(RetargetPoint, AScenarioNamingACharacterPointsWithIt) {
   REQUIRE_RETARGET_PLUGINS();
   const std::string character = other_body_vrm1("scenario_character.gltf");
-  std::ifstream in(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
-  nlohmann::json scenario = nlohmann::json::parse(in);
-  scenario["character"]["model"] = fs::path(character).filename().string();
-  const fs::path scenario_path = scratch("scenario.json");
-  std::ofstream(scenario_path) << scenario.dump(2);
+  const fs::path scenario_path = scenario_naming(character, "scenario.json");
   auto point = test::run_deixis("point --scenario " + scenario_path.string() + " --target valve_wheel --json");
   ASSERT_EQ(point.exit_code, 0) << point.output;
   const nlohmann::json json = parse_json(point.output);
@@ -444,11 +453,7 @@ TEST(RetargetPoint, RunWithACharacterLackingARoleFailsNamingIt) {
 TEST(RetargetPoint, DemonstratingInAScenarioWithAnotherCharacterIsRefused) {
   REQUIRE_RETARGET_PLUGINS();
   const std::string other = other_body_vrm1("demonstrate_other.gltf");
-  std::ifstream in(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
-  nlohmann::json scenario = nlohmann::json::parse(in);
-  scenario["character"]["model"] = fs::path(other).filename().string();
-  const fs::path scenario_path = scratch("demonstrate_other.json");
-  std::ofstream(scenario_path) << scenario.dump(2);
+  const fs::path scenario_path = scenario_naming(other, "demonstrate_other.json");
   const std::string run = "run --offscreen --frames 1 --frames-dir - --demonstrate --db " + scratch("demo.db").string() +
                           " --device \"sim_device buttons=none\" --scenario ";
   auto refused = test::run_deixis(run + scenario_path.string(), true);
@@ -464,12 +469,9 @@ TEST(RetargetPoint, DemonstratingInAScenarioWithAnotherCharacterIsRefused) {
 TEST(RetargetPoint, RenderSequenceRetargetsToTheScenariosCharacterOrCharacter) {
   REQUIRE_RETARGET_PLUGINS();
   const std::string named = other_body_vrm1("sequence_scenario.gltf"), flag = other_body_vrm1("sequence_flag.gltf");
-  std::ifstream in(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
-  nlohmann::json scenario = nlohmann::json::parse(in);
-  scenario["character"]["model"] = fs::path(named).filename().string();
-  scenario["sequences"] = nlohmann::json::parse(R"([{"name": "one", "steps": [{"type": "point", "object": "valve_wheel"}]}])");
-  const fs::path scenario_path = scratch("sequence_scenario.json");
-  std::ofstream(scenario_path) << scenario.dump(2);
+  const fs::path scenario_path = scenario_naming(
+      named, "sequence_scenario.json",
+      nlohmann::json::parse(R"([{"name": "one", "steps": [{"type": "point", "object": "valve_wheel"}]}])"));
   for (const std::string& character : {named, flag}) {
     const fs::path out = scratch("sequence_" + fs::path(character).stem().string());
     fs::remove_all(out);
