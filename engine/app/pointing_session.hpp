@@ -48,6 +48,11 @@ struct PointingOptions {
 // (a resolved --character path) when given, else `scenario`'s model with its humanoid mapping
 // and arm limits (`scenario` may be null); neither: the cluster's own skeleton.
 void choose_stage_character(PointingOptions& options, const std::string& character, const Scenario* scenario);
+// The help of --ik-limits where a stage's character points (`run`, `render sequence`); the file
+// is applied with ops::apply_ik_limits_option after choose_stage_character.
+inline constexpr const char* kStageIkLimitsHelp =
+    "The pointing character's arm joint limits (JSON: fields that differ from the humanoid table, docs/ik.md; "
+    "default: the scenario character's ik_limits, when that character points)";
 
 // A synthesis that is not the session's own (the demonstration's comparison, B): the status as
 // PointingState has it, the reason, and the motion (empty unless the solve produced one).

@@ -13,4 +13,12 @@ std::optional<dx_ik_limits> to_ik_limits(const std::optional<CharacterArmLimits>
   return to_ik_limits(*limits);
 }
 
+Status apply_ik_limits_option(std::optional<CharacterArmLimits>& limits, const std::string& file) {
+  if (file.empty()) return {};
+  auto loaded = load_character_arm_limits(file);
+  if (!loaded) return make_error("--ik-limits {}", loaded.error().message);
+  limits = *loaded;
+  return {};
+}
+
 }  // namespace dx::ops

@@ -1,5 +1,5 @@
 // A character's arm limits: the format (deixis/asset/arm_limits.hpp), a scenario character's
-// `ik_limits`, `deixis point|run --ik-limits FILE` reaching blend.inverse (ops::to_ik_limits,
+// `ik_limits`, `deixis point|run|render sequence --ik-limits FILE` reaching blend.inverse (ops::to_ik_limits,
 // BlendRequest::ik_limits), and `run --demonstrate --character` refused as bad usage.
 #include <gtest/gtest.h>
 
@@ -32,13 +32,15 @@ Result<CharacterArmLimits> parse(const std::string& text, const std::string& pat
   return parse_character_arm_limits(nlohmann::json::parse(text), "a.json", path);
 }
 
-// The default scenario with the trainer named by an absolute path (the copy lives elsewhere)
-// and `ik_limits` on its character (null: none).
-std::string scenario_with_limits(const std::string& name, const nlohmann::json& ik_limits) {
+// The default scenario with the trainer named by an absolute path (the copy lives elsewhere),
+// `ik_limits` on its character (null: none) and, when given, these sequences instead of its own.
+std::string scenario_with_limits(const std::string& name, const nlohmann::json& ik_limits,
+                                 const nlohmann::json& sequences = nullptr) {
   std::ifstream in(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json");
   nlohmann::json scenario = nlohmann::json::parse(in);
   scenario["character"]["model"] = std::string(DEIXIS_SOURCE_DIR) + "/content/characters/trainer.glb";
   if (!ik_limits.is_null()) scenario["character"]["ik_limits"] = ik_limits;
+  if (!sequences.is_null()) scenario["sequences"] = sequences;
   return write_file(name, scenario.dump(2));
 }
 
@@ -197,6 +199,60 @@ TEST(RunIkLimits, WithoutPointingIsAUsageError) {
   auto run = test::run_deixis("run --offscreen --frames 1 --no-pointing --ik-limits " + table, true);
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_NE(run.output.find("--ik-limits excludes --no-pointing"), std::string::npos) << run.output;
+}
+
+// `render sequence` of one step pointing at valve_wheel, in a scenario whose trainer has a stiff
+// elbow: the step's solve is unreachable, so the render fails naming the step; --ik-limits
+// replaces the scenario's limits, --character leaves them behind; a bad file is an error naming it.
+struct RenderedSequence {
+  test::CommandResult run;
+  nlohmann::json summary;  // summary.json, null when none was written
+};
+
+RenderedSequence render_sequence(const std::string& scenario, const std::string& args) {
+  const fs::path out = scratch("sequence_out");
+  fs::remove_all(out);
+  RenderedSequence r;
+  r.run = test::run_deixis("render sequence --size 64x48 --fps 2 --sequence one --scenario " + scenario + " --out " +
+                               out.string() + " " + args, true);
+  std::ifstream in(out / "summary.json");
+  if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
+  return r;
+}
+
+std::string stiff_sequence_scenario() {
+  return scenario_with_limits("sequence_stiff.json", {{"elbow_flexion_max_deg", 5}},
+                              nlohmann::json::parse(R"([{"name": "one", "steps": [{"type": "point", "object": "valve_wheel"}]}])"));
+}
+
+TEST(RenderSequenceIkLimits, TheScenarioCharactersLimitsAndTheFlag) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  DEIXIS_REQUIRE_PLUGIN("ik");
+  const std::string scenario = stiff_sequence_scenario();
+  const RenderedSequence stiff = render_sequence(scenario, "");
+  EXPECT_EQ(stiff.run.exit_code, 1) << stiff.run.output;
+  EXPECT_NE(stiff.run.output.find("step 0 (point valve_wheel): unreachable"), std::string::npos) << stiff.run.output;
+
+  const std::string table = write_file("sequence_table.json", "{}");
+  const RenderedSequence replaced = render_sequence(scenario, "--ik-limits " + table);
+  ASSERT_EQ(replaced.run.exit_code, 0) << replaced.run.output;
+  ASSERT_TRUE(replaced.summary.is_object()) << replaced.run.output;
+  EXPECT_EQ(replaced.summary["steps"][0]["status"], "ok") << replaced.summary.dump(2);
+  EXPECT_EQ(replaced.summary["character"]["ik_limits"], nlohmann::json::object()) << replaced.summary.dump(2);
+
+  const RenderedSequence other = render_sequence(scenario, "--character content/characters/trainer.glb");
+  ASSERT_EQ(other.run.exit_code, 0) << other.run.output;
+  ASSERT_TRUE(other.summary.is_object()) << other.run.output;
+  EXPECT_TRUE(other.summary["character"]["ik_limits"].is_null()) << other.summary.dump(2);
+}
+
+TEST(RenderSequenceIkLimits, ABadFileIsAnErrorNamingTheFileAndField) {
+  const std::string bad = write_file("sequence_bad_limits.json", R"({"wrist_twist_min_deg": 120})");
+  const RenderedSequence r = render_sequence(stiff_sequence_scenario(), "--ik-limits " + bad);
+  EXPECT_EQ(r.run.exit_code, 1) << r.run.output;
+  EXPECT_NE(r.run.output.find("--ik-limits " + bad + ": /wrist_twist_min_deg: the range is empty"), std::string::npos)
+      << r.run.output;
+  EXPECT_TRUE(r.summary.is_null()) << "nothing is rendered with bad limits";
 }
 
 // The demonstration adds takes on the trainer's skeleton: another character is refused, not ignored.

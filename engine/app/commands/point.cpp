@@ -305,11 +305,7 @@ Result<CharacterChoice> PointJob::choose_character(const TargetInfo& target) con
   } else {
     choice.file = resolve_content_path("content/characters/trainer.glb");
   }
-  if (!ik_limits.empty()) {
-    auto limits = load_character_arm_limits(ik_limits);
-    if (!limits) return make_error("--ik-limits {}", limits.error().message);
-    choice.ik_limits = *limits;
-  }
+  if (Status s = ops::apply_ik_limits_option(choice.ik_limits, ik_limits); !s) return s.error();
   return choice;
 }
 

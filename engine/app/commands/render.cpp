@@ -19,6 +19,7 @@
 #include "deixis/app/command.hpp"
 #include "deixis/app/pointing_session.hpp"
 #include "deixis/asset/scenario.hpp"
+#include "deixis/ops/arm_limits.hpp"
 #include "deixis/ops/gaze.hpp"
 #include "deixis/ops/operation.hpp"
 #include "deixis/render/renderer.hpp"
@@ -107,6 +108,7 @@ using ordered = nlohmann::ordered_json;
 struct SequenceJob {
   std::string scenario = "content/scenarios/default.json";
   std::string character;  // "": the scenario's
+  std::string ik_limits;  // --ik-limits: the pointing character's arm limits (JSON file)
   std::string sequence;
   std::string out;
   std::string size = "640x480";
@@ -420,7 +422,12 @@ ordered summary_json(const SequenceJob& job, const std::vector<PlannedStep>& ste
 
 // The stage shows the scenario's character, or --character; the cluster is retargeted to the
 // one shown (docs/retargeting.md), as `deixis run` does.
+// The scenario's arm limits go with its own character only; --ik-limits with any (as in run).
 Result<SequenceRender> open_sequence_render(const SequenceJob& job, glm::uvec2 size, const Scenario& scenario) {
+  const std::string character_path = job.character.empty() ? "" : resolve_content_path(job.character);
+  PointingOptions pointing{resolve_content_path(job.db), job.cluster, false};
+  choose_stage_character(pointing, character_path, &scenario);
+  if (Status s = ops::apply_ik_limits_option(pointing.ik_limits, job.ik_limits); !s) return s.error();
   render::RendererOptions options;
   options.width = size.x;
   options.height = size.y;
@@ -432,14 +439,12 @@ Result<SequenceRender> open_sequence_render(const SequenceJob& job, glm::uvec2 s
   if (!renderer) return renderer.error();
   render::StageOptions stage_options;
   stage_options.scenario_path = resolve_content_path(job.scenario);
-  stage_options.character_path = job.character.empty() ? "" : resolve_content_path(job.character);
+  stage_options.character_path = character_path;
   auto stage = render::load_stage(**renderer, stage_options);
   if (!stage) return stage.error();
   for (const auto& warning : stage->warnings) spdlog::warn("{}", warning);
   SequenceRender r{job, std::move(*renderer), std::move(*stage), nullptr, nullptr, {}, {}, {}};
   r.host = ops::open_plugins(job.executable_dir, job.plugin_paths);
-  PointingOptions pointing{resolve_content_path(job.db), job.cluster, false};
-  choose_stage_character(pointing, stage_options.character_path, &scenario);
   r.session = std::make_unique<PointingSession>(*r.host, pointing);
   // A character that lacks a humanoid role cannot point at all: the render fails saying which.
   if (r.session->character_error()) return make_error("{}", r.session->load_error());
@@ -512,6 +517,7 @@ void setup_sequence(CLI::App* render, AppContext& context) {
   command->add_option("--scenario", job->scenario, "Scenario file")->capture_default_str();
   command->add_option("--character", job->character,
                       "Character glTF/GLB that performs it (default: the scenario's); the gestures are retargeted to it");
+  command->add_option("--ik-limits", job->ik_limits, kStageIkLimitsHelp);
   command->add_option("--sequence", job->sequence, "Name of the scenario's sequence")->required();
   command->add_option("--out", job->out, "Folder for frame_00000.png ... and summary.json, or FILE.mp4 (frames in FILE_frames/)")->required();
   command->add_option("--size", job->size, "Image size WIDTHxHEIGHT")->capture_default_str();

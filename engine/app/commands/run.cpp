@@ -140,11 +140,8 @@ struct RunJob {
       PointingOptions options{resolve_content_path(db), cluster, hold_stroke};
       options.turn = !demonstrate;  // demonstrating, a target out of coverage arms the recording instead
       set_pointing_character(options);
-      if (!ik_limits.empty()) {  // any character's, the scenario's included
-        auto limits = load_character_arm_limits(ik_limits);
-        if (!limits) return fail("--ik-limits " + limits.error().message);
-        options.ik_limits = *limits;
-      }
+      // Any character's, the scenario's included.
+      if (Status s = ops::apply_ik_limits_option(options.ik_limits, ik_limits); !s) return fail(s.message());
       pointing = std::make_unique<PointingFeature>(runtime_app, options);
       // A character that lacks a role cannot point at all: an error, not a degraded run.
       if (pointing->session().character_error()) return fail(pointing->load_error());
@@ -362,9 +359,7 @@ void setup(CLI::App& root, AppContext& context) {
   add_device_options(command, *job);
   command->add_option("--db", job->db, "Gesture database for pointing")->capture_default_str();
   command->add_option("--cluster", job->cluster, "Cluster of pointing examples")->capture_default_str();
-  CLI::Option* limits_option = command->add_option("--ik-limits", job->ik_limits,
-                      "The pointing character's arm joint limits (JSON: fields that differ from the humanoid table, "
-                      "docs/ik.md; default: the scenario character's ik_limits, when that character points)");
+  CLI::Option* limits_option = command->add_option("--ik-limits", job->ik_limits, kStageIkLimitsHelp);
   CLI::Option* no_pointing =
       command->add_flag("--no-pointing", job->no_pointing, "Selecting an object does not make the trainer point");
   limits_option->excludes(no_pointing);
