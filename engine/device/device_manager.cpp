@@ -2,8 +2,13 @@
 #include "deixis/device/device_manager.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <optional>
+#include <system_error>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
@@ -62,12 +67,25 @@ const char* to_string(SlotStatus status) {
   return "unknown";
 }
 
+// One background open (WatchdogOptions::background_reopen). The worker thread calls the plugin's
+// open through the host, writes `result` and `config_error`, then sets `done` (release); the
+// poll thread reads them only once it saw `done` (acquire), after joining.
+struct DeviceManager::OpenWorker {
+  uint64_t started_ns = 0;  // the poll time the attempt began: the back-off counts from it
+  std::optional<Result<Device>> result;
+  bool config_error = false;
+  std::atomic<bool> done{false};
+  std::jthread thread;  // last member: destroyed (joined) first, before what it writes
+  void run(PluginHost& host, const std::string& plugin, const std::string& config);
+};
+
 struct DeviceManager::Slot {
   int id = 0;
   DeviceSpec spec;
   SlotStatus status = SlotStatus::Closed;
   std::string reason, last_error;
   Device device;
+  std::unique_ptr<OpenWorker> worker;     // the reopen in flight, if any (status Reopening)
   std::vector<dx_channel_info> channels;  // the last list known, kept while closed
   uint32_t channel_generation = 0;
   uint64_t samples = 0, dropped = 0, errors = 0, reopens = 0;
@@ -95,7 +113,9 @@ struct DeviceManager::Slot {
 DeviceManager::DeviceManager(PluginHost& host, WatchdogOptions options, DeviceLogFn log)
     : host_(host), options_(options), log_(log ? std::move(log) : DeviceLogFn(log_to_spdlog)) {}
 
-DeviceManager::~DeviceManager() = default;  // each Slot's Device closes itself
+// retired_, then each Slot: an OpenWorker's jthread joins its open, then what it opened
+// closes; each Slot's Device closes itself.
+DeviceManager::~DeviceManager() = default;
 
 DeviceManager::Slot* DeviceManager::find(int id) {
   for (auto& slot : slots_) {
@@ -152,18 +172,74 @@ void DeviceManager::start(Slot& slot, uint64_t now_ns) {
   try_open(slot, now_ns);
 }
 
-bool DeviceManager::try_open(Slot& slot, uint64_t now_ns) {
+// The first open of a slot runs here, on the caller's thread; a reopen on a worker thread
+// unless background_reopen is off.
+void DeviceManager::try_open(Slot& slot, uint64_t now_ns) {
+  if (slot.reopening && options_.background_reopen && open_in_background(slot, now_ns)) return;
   bool config_error = false;
   Result<Device> device = host_.open_device(slot.spec.plugin, slot.spec.config, &config_error);
+  finish_open(slot, std::move(device), config_error, now_ns, now_ns);
+}
+
+// The worker thread's whole job: PluginHost::open_device (the plugin's open and the new
+// device's channel list). The slot, the log and the watchdog are the poll thread's, in collect().
+void DeviceManager::OpenWorker::run(PluginHost& host, const std::string& plugin, const std::string& config) {
+  try {
+    result.emplace(host.open_device(plugin, config, &config_error));
+  } catch (const std::exception& error) {  // open_device guards the plugin; this is out of memory
+    result.emplace(make_error("device plugin '{}' (config \"{}\"): {}", plugin, config, error.what()));
+  }
+  done.store(true, std::memory_order_release);
+}
+
+// false when no thread could be started (the caller then opens in poll, as before).
+bool DeviceManager::open_in_background(Slot& slot, uint64_t now_ns) {
+  auto worker = std::make_unique<OpenWorker>();
+  worker->started_ns = now_ns;
+  try {
+    worker->thread = std::jthread(&OpenWorker::run, worker.get(), std::ref(host_), slot.spec.plugin, slot.spec.config);
+  } catch (const std::system_error& error) {
+    log_(DX_LOG_WARN, fmt::format("device '{}' (id {}): cannot start a thread to reopen it ({}); opening in poll",
+                                  slot.spec.plugin, slot.id, error.what()));
+    return false;
+  }
+  slot.worker = std::move(worker);
+  transition(slot, SlotStatus::Reopening,
+             slot.last_error.empty() ? "opening in the background" : "opening in the background; last error: " + slot.last_error);
+  return true;
+}
+
+// A background open that returned: join it and take its device (or its failure).
+void DeviceManager::collect(Slot& slot, uint64_t now_ns) {
+  if (!slot.worker->done.load(std::memory_order_acquire)) return;
+  std::unique_ptr<OpenWorker> worker = std::move(slot.worker);
+  worker->thread.join();
+  finish_open(slot, std::move(*worker->result), worker->config_error, worker->started_ns, now_ns);
+}
+
+// The background opens of closed or replaced slots that returned: joined, and what they opened
+// closed (destroying an OpenWorker does both).
+void DeviceManager::collect_retired() {
+  std::erase_if(retired_, [](const std::unique_ptr<OpenWorker>& w) { return w->done.load(std::memory_order_acquire); });
+}
+
+void DeviceManager::retire_worker(Slot& slot) {
+  if (slot.worker) retired_.push_back(std::move(slot.worker));
+}
+
+// An attempt's outcome. A failure waits from `attempt_ns`, when the attempt began (as when the
+// open ran inside that poll); the watchdog counts from `now_ns`, when the host got the device.
+void DeviceManager::finish_open(Slot& slot, Result<Device> device, bool config_error, uint64_t attempt_ns,
+                                uint64_t now_ns) {
   if (!device) {
     ++slot.errors;
     slot.last_error = device.error().message;
     if (config_error) {
       transition(slot, SlotStatus::Failed, device.error().message, DX_LOG_ERROR);
     } else {
-      schedule_retry(slot, now_ns);
+      schedule_retry(slot, attempt_ns);
     }
-    return false;
+    return;
   }
   slot.device = std::move(*device);
   if (slot.device.channels().size() != slot.channels.size() || slot.channels.empty()) {
@@ -179,7 +255,6 @@ bool DeviceManager::try_open(Slot& slot, uint64_t now_ns) {
   std::string reason;
   slot.device.status(&reason);
   transition(slot, SlotStatus::Connecting, reason.empty() ? "opened" : "opened; " + reason);
-  return true;
 }
 
 // A failed open: wait backoff_initial_s first, then twice as long each time, up to the max.
@@ -313,6 +388,7 @@ void DeviceManager::watchdog(Slot& slot, uint64_t now_ns) {
 
 void DeviceManager::poll(uint64_t now_ns, std::vector<DeviceSample>& out) {
   const size_t first = out.size();
+  collect_retired();
   for (auto& owned : slots_) {
     Slot& slot = *owned;
     switch (slot.status) {
@@ -323,7 +399,13 @@ void DeviceManager::poll(uint64_t now_ns, std::vector<DeviceSample>& out) {
         watchdog(slot, now_ns);
         if (now_ns >= slot.next_stats_ns) read_driver_stats(slot, now_ns);
         break;
-      case SlotStatus::Reopening: retry(slot, now_ns); break;
+      case SlotStatus::Reopening:
+        if (slot.worker) {
+          collect(slot, now_ns);  // like an open inside this poll: the first read is the next poll's
+        } else {
+          retry(slot, now_ns);
+        }
+        break;
       case SlotStatus::Failed:
       case SlotStatus::Closed: break;
     }
@@ -354,6 +436,7 @@ std::vector<DeviceSnapshot> DeviceManager::snapshot(uint64_t now_ns) const {
     s.driver_dropped = slot.driver_dropped_before + slot.driver_dropped;
     s.driver_priority = slot.driver_priority;
     s.ever_streamed = slot.ever_streamed;
+    s.opening = slot.worker != nullptr;
     if (slot.has_valid) s.last_sample_age_s = to_s(now_ns > slot.last_valid_ns ? now_ns - slot.last_valid_ns : 0);
     // Frames over the span between the oldest and newest arrival (the oldest's own frames
     // arrived before the span began); 0 once arrivals are over a second old.
@@ -371,6 +454,7 @@ std::vector<DeviceSnapshot> DeviceManager::snapshot(uint64_t now_ns) const {
 Status DeviceManager::close(int id) {
   Slot* slot = find(id);
   if (slot == nullptr) return make_error("device id {}: no such device", id);
+  retire_worker(*slot);
   close_device(*slot, 0);
   transition(*slot, SlotStatus::Closed, "closed by the host");
   return Status::Ok();
@@ -379,6 +463,7 @@ Status DeviceManager::close(int id) {
 int DeviceManager::replace(int id, const DeviceSpec& spec, uint64_t now_ns) {
   Slot* slot = find(id);
   if (slot == nullptr) return -1;
+  retire_worker(*slot);
   slot->device.close();
   log_(DX_LOG_INFO, fmt::format("device '{}' (id {}): replaced by \"{}\"", slot->spec.plugin, id, spec.text()));
   const SlotStatus before = slot->status;
@@ -420,6 +505,18 @@ void DeviceManager::close_device(Slot& slot, uint64_t now_ns) {
   slot.device.close();
 }
 
+// "id 2, id 5" for the slots with a background open in flight, and the closed or replaced
+// slots' opens not yet returned; "" when none.
+std::string DeviceManager::opens_in_flight() {
+  collect_retired();
+  std::string list;
+  for (const auto& slot : slots_) {
+    if (slot->worker) list += fmt::format("{}id {}", list.empty() ? "" : ", ", slot->id);
+  }
+  if (!retired_.empty()) list += fmt::format("{}{} of closed slots", list.empty() ? "" : ", ", retired_.size());
+  return list;
+}
+
 void DeviceManager::refresh_driver_stats(uint64_t now_ns) {
   for (auto& slot : slots_) read_driver_stats(*slot, now_ns);
 }
@@ -445,6 +542,12 @@ Status DeviceManager::reload_plugin(std::string_view plugin) {
                       open.find(',') == std::string::npos ? "" : "s", open,
                       open.find(',') == std::string::npos ? "is" : "are",
                       open.find(',') == std::string::npos ? "it" : "them");
+  }
+  // A background open reads the host's plugin table, which a reload changes: not meanwhile.
+  if (const std::string opening = opens_in_flight(); !opening.empty()) {
+    return make_error("cannot reload plugin '{}' while a device is being opened in the background ({}); try again "
+                      "when it is done",
+                      plugin, opening);
   }
   if (Status status = host_.reload(plugin); !status) return status;
   log_(DX_LOG_INFO, fmt::format("plugin '{}' reloaded", plugin));

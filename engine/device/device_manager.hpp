@@ -11,7 +11,9 @@
 //
 // Time: every call takes now_ns (the app's CLOCK_MONOTONIC, or a virtual clock in tests and
 // deterministic runs); the manager never reads a clock and never sleeps, so the watchdog is
-// exact and testable. Slot states and timing: docs/devices.md. Not thread-safe: one thread.
+// exact and testable. Slot states and timing: docs/devices.md. Not thread-safe: one thread
+// calls it. Reopens run on a worker thread per slot (WatchdogOptions::background_reopen), so a
+// plugin's slow open never blocks poll(); the threading contract: docs/plugins.md, "Threads".
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -41,6 +43,12 @@ struct WatchdogOptions {
   double backoff_max_s = 4.0;       // the delay doubles up to this
   double presence_poll_s = 0.25;    // how often plugin present() is asked while reopening
   size_t max_samples_per_poll = 65536;  // per slot; beyond it the oldest are dropped (counted)
+  // true: a reopen runs the plugin's open on a worker thread of the slot (the slot stays
+  // `reopening`, DeviceSnapshot::opening, until a later poll collects it), so an open that
+  // handshakes for seconds delays no other device and no frame. false: inside poll(), on the
+  // caller's thread, as the first open always is: for virtual-clock runs, whose results must
+  // not depend on when a thread finishes (deixis run --virtual-time, the virtual-clock tests).
+  bool background_reopen = true;
 };
 
 enum class SlotStatus { Connecting, Streaming, Stalled, Reopening, Failed, Closed };
@@ -75,6 +83,7 @@ struct DeviceSnapshot {
   double rate_hz = 0;             // frames (distinct sequences) per second over the last ~1 s
   double last_sample_age_s = -1;  // -1 before the first valid sample
   bool ever_streamed = false;
+  bool opening = false;           // a background open is in flight (status reopening)
 };
 
 // A log line: the device name, the transition and the reason.
@@ -86,6 +95,8 @@ class DeviceManager {
  public:
   // `log` empty: lines go to spdlog.
   explicit DeviceManager(PluginHost& host, WatchdogOptions options = {}, DeviceLogFn log = {});
+  // Closes every device; first waits for the background opens in flight to return (the ABI
+  // cannot cancel an open; the kit's drivers bound their handshakes) and closes what they opened.
   ~DeviceManager();
   DeviceManager(const DeviceManager&) = delete;
   DeviceManager& operator=(const DeviceManager&) = delete;
@@ -95,11 +106,13 @@ class DeviceManager {
   // gives Failed; any other open failure is retried with back-off (Reopening).
   int open(const DeviceSpec& spec, uint64_t now_ns);
   // Closes the device; the slot stays, with status Closed, until replaced. Error: unknown id.
+  // Never waits for a background open: the device it brings is closed by a later poll.
   Status close(int id);
   // Swaps the slot's device for another spec under the same id (returned; -1: unknown id).
   int replace(int id, const DeviceSpec& spec, uint64_t now_ns);
-  // Non-blocking: drains every open slot, runs the watchdog and the reopen schedule, and
-  // appends the valid samples to `out`, sorted by host timestamp.
+  // Non-blocking: drains every open slot, runs the watchdog and the reopen schedule (starting
+  // background opens and collecting the finished ones), and appends the valid samples to
+  // `out`, sorted by host timestamp.
   void poll(uint64_t now_ns, std::vector<DeviceSample>& out);
   std::vector<DeviceSnapshot> snapshot(uint64_t now_ns) const;
   // Asks every open device for its "stats" now (poll() does it about once a second).
@@ -107,7 +120,8 @@ class DeviceManager {
   // A host -> device command on an open slot (see Device::command).
   CommandReply command(int id, std::string_view name, std::string_view args = {});
   // Reloads the plugin file (a rebuilt .so). Refused, naming the open devices, while any slot
-  // of that plugin has a device open; slots of it that are Failed may then be reopened.
+  // of that plugin has a device open, and while any background open is in flight (it reads
+  // the host's plugin table); slots of it that are Failed may then be reopened.
   Status reload_plugin(std::string_view plugin);
   void on_channels_changed(ChannelsChangedFn callback) { channels_changed_ = std::move(callback); }
   const WatchdogOptions& options() const { return options_; }
@@ -117,9 +131,16 @@ class DeviceManager {
 
  private:
   struct Slot;
+  struct OpenWorker;
   Slot* find(int id);
   void start(Slot& slot, uint64_t now_ns);
-  bool try_open(Slot& slot, uint64_t now_ns);
+  void try_open(Slot& slot, uint64_t now_ns);
+  bool open_in_background(Slot& slot, uint64_t now_ns);
+  void collect(Slot& slot, uint64_t now_ns);
+  void collect_retired();
+  void retire_worker(Slot& slot);
+  void finish_open(Slot& slot, Result<Device> device, bool config_error, uint64_t attempt_ns, uint64_t now_ns);
+  std::string opens_in_flight();
   void schedule_retry(Slot& slot, uint64_t now_ns);
   void drain(Slot& slot, uint64_t now_ns, std::vector<DeviceSample>& out);
   void watchdog(Slot& slot, uint64_t now_ns);
@@ -136,6 +157,9 @@ class DeviceManager {
   DeviceLogFn log_;
   ChannelsChangedFn channels_changed_;
   std::vector<std::unique_ptr<Slot>> slots_;
+  // Background opens of slots closed or replaced meanwhile: joined, and their device closed,
+  // by the poll after they return (or by the destructor).
+  std::vector<std::unique_ptr<OpenWorker>> retired_;
   int next_id_ = 1;
   uint64_t generation_ = 0;
 };

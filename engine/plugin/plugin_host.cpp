@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
@@ -146,7 +147,9 @@ struct LoadedPlugin {
   dx_plugin_info info{};
   void* state = nullptr;
   bool initialized = false;
-  int open_devices = 0;  // Devices opened and not yet closed: reload is refused meanwhile
+  // Devices opened and not yet closed: reload is refused meanwhile. Atomic: a DeviceManager
+  // opens devices on worker threads while the host's thread closes others of the plugin.
+  std::atomic<int> open_devices{0};
   std::unique_ptr<PluginHost::Context> context;
 
   LoadedPlugin() = default;
@@ -557,7 +560,7 @@ Status PluginHost::invoke(std::string_view name, const void* args, void* results
 
 int PluginHost::open_device_count(std::string_view name) const {
   auto it = loaded_.find(name);
-  return it == loaded_.end() ? 0 : it->second->open_devices;
+  return it == loaded_.end() ? 0 : it->second->open_devices.load();
 }
 
 Result<Device> PluginHost::open_device(std::string_view plugin_name, const std::string& config,

@@ -17,11 +17,20 @@
 namespace dx::runtime {
 
 struct App::Impl {
-  Impl(const AppOptions& o, PluginHost& h) : options(o), host(h), world(clock_config(o)), devices(h, o.watchdog) {}
+  Impl(const AppOptions& o, PluginHost& h)
+      : options(o), host(h), world(clock_config(o)), devices(h, watchdog_options(o)) {}
   // Also when create() fails after the window attached (a scenario the loader refuses): the
   // window's Vulkan objects go before the renderer's device (was a crash at exit).
   ~Impl() {
     if (frontend) frontend->detach();
+  }
+
+  // In virtual time a reopen runs inside the poll: a worker thread would make when the device
+  // comes back depend on the machine, not on the world clock.
+  static WatchdogOptions watchdog_options(const AppOptions& o) {
+    WatchdogOptions watchdog = o.watchdog;
+    if (o.virtual_time) watchdog.background_reopen = false;
+    return watchdog;
   }
 
   static ecs::ClockConfig clock_config(const AppOptions& o) {

@@ -4,11 +4,19 @@ set(DEIXIS_PLUGIN_FIXTURE_DIR ${CMAKE_BINARY_DIR}/tests/plugin/fixtures)
 set(device_fixture_targets fixture_good_device fixture_v1_device fixture_throws_in_open fixture_garbage_read
                            fixture_reload_v1 fixture_reload_v2)
 
-add_executable(device_tests device_manager_test.cpp)
+# A device plugin whose reopens are slow (a serial glove's handshake), for the background
+# reopen tests; built with the fixture header of tests/plugin, into this folder's fixtures/.
+set(DEIXIS_DEVICE_FIXTURE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
+deixis_add_plugin(fixture_slow_open SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/slow_open_device.cpp
+                  OUTPUT_DIR ${DEIXIS_DEVICE_FIXTURE_DIR})
+target_include_directories(fixture_slow_open PRIVATE ${PROJECT_SOURCE_DIR}/tests/plugin/fixtures)
+
+add_executable(device_tests device_manager_test.cpp background_reopen_test.cpp)
 target_link_libraries(device_tests PRIVATE deixis_device deixis_plugin_host deixis_core deixis_test_support
                       GTest::gtest_main GTest::gmock)
-target_compile_definitions(device_tests PRIVATE DEIXIS_PLUGIN_FIXTURE_DIR="${DEIXIS_PLUGIN_FIXTURE_DIR}")
-add_dependencies(device_tests ${device_fixture_targets})
+target_compile_definitions(device_tests PRIVATE DEIXIS_PLUGIN_FIXTURE_DIR="${DEIXIS_PLUGIN_FIXTURE_DIR}"
+                           DEIXIS_DEVICE_FIXTURE_DIR="${DEIXIS_DEVICE_FIXTURE_DIR}")
+add_dependencies(device_tests ${device_fixture_targets} fixture_slow_open)
 if(TARGET sim_device)
   add_dependencies(device_tests sim_device)  # tests skip, saying why, when it is not built
 endif()

@@ -1,6 +1,7 @@
 // DeviceManager over sim_device and the plugin fixtures, on a virtual clock: streaming and
 // ordering, unplug and reopen, the watchdog and its back-off, broken plugins, hot reload,
-// channels changing, commands. No test sleeps: time is whatever now_ns says.
+// channels changing, commands. No test sleeps: time is whatever now_ns says, so reopens run
+// inside poll (background_reopen off; the background ones: background_reopen_test.cpp).
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -23,7 +24,8 @@ std::string fixture(const std::string& name) { return std::string(DEIXIS_PLUGIN_
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 // A host with sim_device and the device fixtures, a manager logging into `lines`, and a
-// virtual clock advanced by step().
+// virtual clock advanced by step(). On a virtual clock a reopen must happen within the poll
+// that makes it, not whenever a worker thread finishes: background_reopen is off.
 struct Rig {
   std::vector<std::string> lines;
   dx::PluginHost host;
@@ -32,11 +34,15 @@ struct Rig {
 
   explicit Rig(dx::WatchdogOptions options = {})
       : host(host_options()),
-        devices(host, options, [this](dx_log_level, const std::string& line) { lines.push_back(line); }) {
+        devices(host, in_poll(options), [this](dx_log_level, const std::string& line) { lines.push_back(line); }) {
     for (const std::string& path : {kSimDevice, fixture("v1_device"), fixture("throws_in_open"), fixture("garbage_read")}) {
       const dx::PluginRecord& record = host.load(path);
       EXPECT_EQ(record.status, dx::PluginStatus::Ok) << path << ": " << record.reason;
     }
+  }
+  static dx::WatchdogOptions in_poll(dx::WatchdogOptions options) {
+    options.background_reopen = false;
+    return options;
   }
   static dx::PluginHostOptions host_options() {
     dx::PluginHostOptions options;

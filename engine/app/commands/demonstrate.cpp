@@ -178,6 +178,7 @@ struct DemonstrateJob {
 
     WatchdogOptions watchdog;
     watchdog.stall_after_s = stall_s;
+    watchdog.background_reopen = !parsed->virtual_time;  // virtual: reopens follow the virtual clock
     DeviceManager manager(host, watchdog);
     auto world = make_world(*parsed, manager, *skeleton);
     if (!world) return fail(world.error().message);

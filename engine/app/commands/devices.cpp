@@ -104,7 +104,8 @@ Json probe_json(const DeviceSnapshot& s) {
           {"driver_dropped", s.driver_dropped},
           {"reopens", s.reopens},
           {"last_error", s.last_error},
-          {"reader_priority", s.driver_priority}};
+          {"reader_priority", s.driver_priority},
+          {"opening", s.opening}};
 }
 
 void print_probe_text(const DeviceSnapshot& s) {
@@ -172,7 +173,7 @@ void setup_devices(CLI::App& root, AppContext& context) {
   probe->add_option("--seconds", options->seconds, "How long to stream")->capture_default_str()->check(CLI::Range(0.0, 3600.0));
   probe->add_flag("--json", options->probe_json,
                   "Print JSON: {device, status, reason, channels: [{name, type, rate_hz}], samples, rate_hz, dropped, errors, "
-                  "driver_errors, driver_dropped, reopens, last_error, reader_priority}");
+                  "driver_errors, driver_dropped, reopens, last_error, reader_priority, opening}");
   probe->callback([options, &context] { context.exit_code = run_probe(*options, context); });
   command->callback([options, &context, probe] {
     if (!probe->parsed()) context.exit_code = run_list(*options, context);

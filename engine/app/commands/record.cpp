@@ -70,6 +70,7 @@ class RecordSession {
   static WatchdogOptions watchdog(const RecordOptions& options) {
     WatchdogOptions w;
     w.stall_after_s = options.stall_s;
+    w.background_reopen = options.clock != "virtual";  // virtual: reopens follow the virtual clock
     return w;
   }
   uint64_t now() { return now_ns_ = virtual_clock_ ? 0 : monotonic_now_ns(); }
