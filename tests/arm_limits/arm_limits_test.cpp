@@ -130,7 +130,9 @@ TEST(ScenarioIkLimits, LoadSaveRoundTripAndStrictErrors) {
 }
 
 // The default scenario's valve_wheel is ok with the humanoid table; an elbow that cannot bend
-// past 5 degrees cannot reach it, and the JSON says which limits the character had.
+// past 5 degrees cannot reach it, the reason names that limit (so the author knows what to
+// change; ik.arm widens it to the blend's own bend, and says so), and the JSON says which limits
+// the character had.
 TEST(PointIkLimits, AStiffElbowMakesTheTargetUnreachable) {
   DEIXIS_REQUIRE_PLUGIN("inverse_blending");
   DEIXIS_REQUIRE_PLUGIN("ik");
@@ -141,6 +143,10 @@ TEST(PointIkLimits, AStiffElbowMakesTheTargetUnreachable) {
   const nlohmann::json flag = point_json("--ik-limits " + stiff);
   EXPECT_EQ(flag["status"], "unreachable") << flag.dump(2);
   EXPECT_GT(flag["final_error_mm"].get<double>(), 1.0);
+  const std::string reason = flag.value("reason", "");
+  EXPECT_NE(reason.find("; elbow flexion limited to "), std::string::npos) << reason;
+  EXPECT_NE(reason.find(" deg (elbow_flexion_max_deg 5, widened to the blend's own), the goal needs "), std::string::npos)
+      << reason;
   EXPECT_EQ(flag["character"]["ik_limits"], nlohmann::json::parse(R"({"elbow_flexion_max_deg": 5.0})"));
 
   // The same limits on the scenario's character; --character (another character) leaves them behind.
@@ -148,9 +154,28 @@ TEST(PointIkLimits, AStiffElbowMakesTheTargetUnreachable) {
   const nlohmann::json from_scenario = point_json("--scenario " + scenario);
   EXPECT_EQ(from_scenario["status"], "unreachable") << from_scenario.dump(2);
   EXPECT_EQ(from_scenario["final_error_mm"], flag["final_error_mm"]);
+  EXPECT_EQ(from_scenario["reason"], flag["reason"]);
   const nlohmann::json other = point_json("--scenario " + scenario + " --character content/characters/trainer.glb");
   EXPECT_EQ(other["status"], "ok") << other.dump(2);
   EXPECT_TRUE(other["character"]["ik_limits"].is_null());
+}
+
+// A limit the blend's own bend lies inside is named with its own value; the bend the goal needs
+// is more than the limit (the unlimited solve's), and no limit is blamed where none stops the arm.
+TEST(PointIkLimits, TheUnreachableReasonNamesTheElbowLimitAndWhatTheGoalNeeds) {
+  DEIXIS_REQUIRE_PLUGIN("inverse_blending");
+  DEIXIS_REQUIRE_PLUGIN("ik");
+  const std::string limit = write_file("elbow_30.json", R"({"elbow_flexion_max_deg": 30})");
+  const nlohmann::json limited = point_json("--ik-limits " + limit);
+  ASSERT_EQ(limited["status"], "unreachable") << limited.dump(2);
+  const std::string reason = limited.value("reason", "");
+  const std::string named = "; elbow flexion limited to 30 deg (elbow_flexion_max_deg), the goal needs ";
+  const size_t at = reason.find(named);
+  ASSERT_NE(at, std::string::npos) << reason;
+  EXPECT_GT(std::stod(reason.substr(at + named.size())), 30.0) << reason;
+  const nlohmann::json table = point_json("--ik-limits " + write_file("elbow_table.json", "{}"));
+  EXPECT_EQ(table["status"], "ok") << table.dump(2);
+  EXPECT_EQ(table.value("reason", "").find("limited to"), std::string::npos) << table.dump(2);
 }
 
 TEST(PointIkLimits, ABadFileIsAnErrorNamingTheFileAndField) {
@@ -232,6 +257,7 @@ TEST(RenderSequenceIkLimits, TheScenarioCharactersLimitsAndTheFlag) {
   const RenderedSequence stiff = render_sequence(scenario, "");
   EXPECT_EQ(stiff.run.exit_code, 1) << stiff.run.output;
   EXPECT_NE(stiff.run.output.find("step 0 (point valve_wheel): unreachable"), std::string::npos) << stiff.run.output;
+  EXPECT_NE(stiff.run.output.find("elbow flexion limited to"), std::string::npos) << "names the limit: " << stiff.run.output;
 
   const std::string table = write_file("sequence_table.json", "{}");
   const RenderedSequence replaced = render_sequence(scenario, "--ik-limits " + table);

@@ -149,6 +149,36 @@ dx_result prepare_from_views(const dx_skeleton_view& sv, uint32_t example_count,
 // hinge guess, which flips the arm of skeletons whose elbows bend the other way.
 constexpr uint32_t kIkArmVersion = 2;
 
+dx_ik_arm_result invoke_ik_arm(const dx_operation_desc& op, const dx_ik_arm_args& args) {
+  dx_ik_arm_result result{};
+  result.struct_size = sizeof(result);
+  char error[256] = "";
+  if (op.invoke(op.user_data, &args, &result, error, sizeof(error)) != DX_OK)
+    throw std::runtime_error(std::string("ik.arm: ") + error);  // the caller names what it called
+  return result;
+}
+
+// Why a limited solve left the wrist short, from ik.arm's plain results: with limits its only
+// unreachable case that the arm's length does not explain is the elbow's flexion range (the
+// other limits choose the swivel, which never moves the wrist), so the same goal is solved
+// without limits and the two bends compared. `character`: the limits given, null for the
+// humanoid table. "" when the unlimited arm cannot reach either (too far: no limit to blame).
+std::string elbow_limit_reason(const dx_operation_desc& op, dx_ik_arm_args args, const dx_ik_arm_result& limited,
+                               const dx_ik_limits* unlimited, const dx_ik_limits* character) {
+  args.limits = unlimited;
+  const dx_ik_arm_result free = invoke_ik_arm(op, args);
+  if (free.status == DX_IK_UNREACHABLE || std::fabs(free.elbow_flexion_deg - limited.elbow_flexion_deg) < 0.5f) return "";
+  const bool too_bent = free.elbow_flexion_deg > limited.elbow_flexion_deg;
+  const char* field = too_bent ? "elbow_flexion_max_deg" : "elbow_flexion_min_deg";
+  const float given = !character ? NAN : too_bent ? character->elbow_flexion_max_deg : character->elbow_flexion_min_deg;
+  // ik.arm widens the limits to hold the blend's own bend, so the bound reached may lie past the one given.
+  const std::string bound = std::isnan(given) ? fmt::format("{} of the humanoid table", field)
+                            : std::fabs(given - limited.elbow_flexion_deg) < 0.5f ? std::string(field)
+                                : fmt::format("{} {:g}, widened to the blend's own", field, given);
+  return fmt::format("elbow flexion limited to {:.0f} deg ({}), the goal needs {:.0f} deg", limited.elbow_flexion_deg, bound,
+                     free.elbow_flexion_deg);
+}
+
 // "ik.arm" as an ArmIkSolver: the reference (blended) posture's swivel and elbow bend, the
 // humanoid limits or none. The skeleton view must outlive the solver (it lives for the call).
 // `character`: the caller's arm limits (copied), or null for the humanoid table.
@@ -186,16 +216,16 @@ ArmIkSolver abi_ik_solver(const dx_operation_desc& op, const dx_skeleton_view& s
     args.keep_reference_swivel = 1;
     args.elbow_hinge = DX_IK_HINGE_REFERENCE;
     args.widen_limits_to_reference = 1;  // the blend of real examples is a posture the body takes
-    args.limits = limits && !request.unlimited ? own.get() : none.get();
-    dx_ik_arm_result result{};
-    result.struct_size = sizeof(result);
-    char error[256] = "";
-    if (op.invoke(op.user_data, &args, &result, error, sizeof(error)) != DX_OK)
-      throw std::runtime_error(std::string("ik.arm: ") + error);  // the caller names what it called
+    const bool limited = limits && !request.unlimited;
+    args.limits = limited ? own.get() : none.get();
+    const dx_ik_arm_result result = invoke_ik_arm(op, args);
     request.local_rotations[request.arm.upper_arm] = to_glm(result.shoulder_rotation);
     request.local_rotations[request.arm.forearm] = to_glm(result.elbow_rotation);
     request.local_rotations[request.arm.hand] = to_glm(result.wrist_rotation);
-    return ArmIkOutcome{result.status != DX_IK_UNREACHABLE, result.position_error};
+    ArmIkOutcome outcome{result.status != DX_IK_UNREACHABLE, result.position_error, ""};
+    if (!outcome.reached && limited && request.explain)
+      outcome.limit = elbow_limit_reason(op, args, result, none.get(), own.get());
+    return outcome;
   };
 }
 

@@ -252,13 +252,16 @@ SolveResult synthesize_with_weights(const PreparedCluster& cluster, const glm::v
   result.blend_error_deg = before.angle_deg;
 
   bool ik_reached = true;
+  std::string ik_limit;  // the joint limit that kept the wrist from its goal, if one did
   const bool no_solver = options.apply_ik && !options.ik;  // a caller's bug: said, never silent
   if (options.apply_ik && options.ik) {
     const WristGoal goal = aim_wrist(state, cluster.arm, target, options);
     std::vector<glm::quat> ik_local = state.local;
-    const ArmIkRequest request{cluster.skeleton, cluster.arm, state.root, ik_local, goal.position, goal.rotation};
+    ArmIkRequest request{cluster.skeleton, cluster.arm, state.root, ik_local, goal.position, goal.rotation};
+    request.explain = true;  // an unreachable result names the joint limit that stops the arm
     const ArmIkOutcome outcome = options.ik(request);
     ik_reached = outcome.reached;
+    ik_limit = outcome.limit;
     const auto joints = ik_joints(cluster.arm);
     std::array<glm::quat, 3> corrections;
     for (size_t k = 0; k < 3; ++k) {
@@ -295,7 +298,10 @@ SolveResult synthesize_with_weights(const PreparedCluster& cluster, const glm::v
         "(tolerance {:.1f} mm){}",
         target.x, target.y, target.z, glm::length(target - shoulder) / options.units_per_metre, result.final_error_mm,
         options.tolerance_mm,
-        !options.apply_ik ? ", no IK applied" : ik_reached ? "" : "; the arm cannot reach the wrist goal");
+        !options.apply_ik ? ", no IK applied"
+        : ik_reached      ? ""
+        : ik_limit.empty() ? "; the arm cannot reach the wrist goal"
+                           : "; " + ik_limit);  // which limit to change (the reason has 255 bytes)
   }
   return result;
 }

@@ -138,10 +138,17 @@ struct ArmIkRequest {
   glm::vec3 wrist_position{0.0f};
   glm::quat wrist_rotation{1.0f, 0.0f, 0.0f, 0.0f};
   bool unlimited = false;  // no joint limits whatever the solver's (a leg: StepJob)
+  // true: when the limits keep the wrist from its goal, say which (ArmIkOutcome::limit; the
+  // plugin's solver then solves once more without limits). Only the final correction asks.
+  bool explain = false;
 };
 struct ArmIkOutcome {
   bool reached = false;          // false: the closest posture was returned
   float position_error = 0.0f;   // skeleton units
+  // With explain, when not reached because of a joint limit: which limit, its value and what the
+  // goal needs, e.g. "elbow flexion limited to 19 deg (elbow_flexion_max_deg 5, widened to the
+  // blend's own), the goal needs 52 deg"; "" otherwise (reached, beyond the arm's length, not asked).
+  std::string limit;
 };
 using ArmIkSolver = std::function<ArmIkOutcome(const ArmIkRequest&)>;
 
