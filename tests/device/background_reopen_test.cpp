@@ -117,9 +117,9 @@ SlowReopen run_slow_reopen(bool background) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   EXPECT_EQ(snap(devices, other).status, dx::SlotStatus::Streaming);
-  std::printf("background_reopen=%d: %zu polls during the reopen, longest poll %.3f s, longest gap of the other "
-              "device %.3f s\n",
-              background ? 1 : 0, figures.polls_while_opening, figures.longest_poll_s, figures.longest_gap_s);
+  std::printf("background_reopen=%d: %zu polls during the reopen, longest poll %.2f ms, longest gap of the other "
+              "device %.2f ms\n",
+              background ? 1 : 0, figures.polls_while_opening, figures.longest_poll_s * 1e3, figures.longest_gap_s * 1e3);
   return figures;
 }
 
