@@ -66,6 +66,7 @@ struct DeviceDrive {
   State state = State::Uncalibrated;
   double countdown_end_s = 0;         // scenario time the countdown ends at
   std::vector<vest::SiteReading> countdown_readings;  // at the countdown's start: did the performer hold still?
+  std::vector<std::vector<vest::SiteReading>> held_readings;  // each step of the countdown's last calibration_window_s
   vest::Calibration calibration;      // valid in Calibrated
   std::string message;                // why it failed, or what the last calibration did
   std::vector<std::string> missing;   // the vest's sites no device feeds (no channel of that name)

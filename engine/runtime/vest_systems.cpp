@@ -194,39 +194,66 @@ int heading_site_index(const DeviceDrive& drive, const vest::VestFile& vest) {
 }
 
 // A performer holds the T-pose through the countdown. The site that turned most between the
-// countdown's start and its end, when more than this: the calibration was taken in another pose
-// (every sensed joint then carries that turn), which the message says.
+// countdown's start and any reading of the calibration window (its end included), when more
+// than this: the calibration was taken in another pose, or while moving (every sensed joint
+// then carries that turn), which the message says.
 constexpr float kHoldStillDeg = 10.0f;
 
-std::string moved_during_countdown(const DeviceDrive& drive, std::span<const vest::SiteReading> now) {
+std::string moved_during_countdown(const DeviceDrive& drive) {
+  const std::vector<vest::SiteReading>& start = drive.countdown_readings;
   float worst = 0;
   size_t site = 0;
-  for (size_t i = 0; i < now.size() && i < drive.countdown_readings.size(); ++i) {
-    if (!now[i].valid || !drive.countdown_readings[i].valid) continue;
-    const float turned = rotation_distance_deg(drive.countdown_readings[i].sensor, now[i].sensor);
-    if (turned > worst) worst = turned, site = i;
+  for (const std::vector<vest::SiteReading>& held : drive.held_readings) {
+    for (size_t i = 0; i < held.size() && i < start.size(); ++i) {
+      if (!held[i].valid || !start[i].valid) continue;
+      const float turned = rotation_distance_deg(start[i].sensor, held[i].sensor);
+      if (turned > worst) worst = turned, site = i;
+    }
   }
   if (worst <= kHoldStillDeg) return "";
   return fmt::format("; site '{}' turned {:.0f} deg during the countdown: hold the T-pose until it ends and calibrate "
                      "again", drive.sites[site].site, worst);
 }
 
-void finish_calibration(ecs::World& world, DeviceDrive& drive, const vest::VestFile& vest) {
-  const std::vector<vest::SiteReading> readings = site_readings(world, drive);
+// The span at the countdown's end whose readings are averaged: the vest's
+// calibration_window_s, all of the countdown when that is shorter.
+double calibration_window_s(const vest::VestFile& vest) {
+  return std::clamp(vest.calibration_window_s, 0.0, vest.countdown_s);
+}
+
+// The T-pose is the mean of each site's readings over the window (vest::mean_readings, as
+// eval vest's averaged_readings): one reading's sensor noise would stay in every mapped frame.
+void finish_calibration(DeviceDrive& drive, const vest::VestFile& vest) {
+  const std::vector<vest::SiteReading> held = vest::mean_readings(drive.held_readings);
   vest::Calibration calibration;
-  vest::CalibrationJob job{drive.sites, readings, vest.heading, heading_site_index(drive, vest), &calibration};
+  vest::CalibrationJob job{drive.sites, held, vest.heading, heading_site_index(drive, vest), &calibration};
   if (Status s = job.Run(); !s) {
     drive.state = DeviceDrive::State::Failed;
     drive.message = s.message();
+    drive.held_readings.clear();
     spdlog::warn("vest calibration failed: {}", drive.message);
     return;
   }
   drive.calibration = std::move(calibration);
   drive.state = DeviceDrive::State::Calibrated;
-  const std::string moved = moved_during_countdown(drive, readings);
-  drive.message = fmt::format("calibrated {} sites (heading {}){}", drive.sites.size(), vest::to_string(vest.heading), moved);
+  const std::string moved = moved_during_countdown(drive);
+  const size_t steps = drive.held_readings.size();
+  const std::string held_over = steps == 1 ? "on the countdown's last reading"
+                                           : fmt::format("on their mean over the countdown's last {:.2f} s ({} steps)",
+                                                         calibration_window_s(vest), steps);
+  drive.message = fmt::format("calibrated {} sites (heading {}) {}{}", drive.sites.size(), vest::to_string(vest.heading),
+                              held_over, moved);
+  drive.held_readings.clear();
   if (moved.empty()) spdlog::info("vest: {}", drive.message);
   else spdlog::warn("vest: {}", drive.message);
+}
+
+void start_countdown(ecs::World& world, DeviceDrive& drive, const vest::VestFile& vest, double now_s) {
+  drive.state = DeviceDrive::State::Countdown;
+  drive.countdown_end_s = now_s + vest.countdown_s;
+  drive.countdown_readings = site_readings(world, drive);
+  drive.held_readings.clear();
+  drive.message = fmt::format("hold the T-pose: calibrating in {:.0f} s", vest.countdown_s);
 }
 
 }  // namespace
@@ -301,7 +328,8 @@ void device_lifecycle(ecs::World& world, const ecs::Tick&) {
 }
 
 // Calibration on request: a countdown of the vest's countdown_s (scenario time), then the
-// T-pose calibration of every driven character with the readings of that moment.
+// T-pose calibration of every driven character with the mean of the readings of each step of
+// the countdown's last calibration_window_s (the step at its end included).
 void vest_calibrate(ecs::World& world, const ecs::Tick& tick) {
   VestSettings* settings = world.resource<VestSettings>();
   if (!settings) return;
@@ -311,16 +339,15 @@ void vest_calibrate(ecs::World& world, const ecs::Tick& tick) {
   }
   const bool requested = settings->calibrate_requested;
   settings->calibrate_requested = false;
+  const vest::VestFile& vest = settings->vest;
   world.each<DeviceDrive>([&](DeviceDrive& drive) {
-    if (requested) {
-      drive.state = DeviceDrive::State::Countdown;
-      drive.countdown_end_s = tick.time + settings->vest.countdown_s;
-      drive.countdown_readings = site_readings(world, drive);
-      drive.message = fmt::format("hold the T-pose: calibrating in {:.0f} s", settings->vest.countdown_s);
+    if (requested) start_countdown(world, drive, vest, tick.time);
+    if (drive.state != DeviceDrive::State::Countdown) return;
+    const bool ended = tick.time + 1e-9 >= drive.countdown_end_s;
+    if (ended || tick.time + 1e-9 >= drive.countdown_end_s - calibration_window_s(vest)) {
+      drive.held_readings.push_back(site_readings(world, drive));
     }
-    if (drive.state == DeviceDrive::State::Countdown && tick.time + 1e-9 >= drive.countdown_end_s) {
-      finish_calibration(world, drive, settings->vest);
-    }
+    if (ended) finish_calibration(drive, vest);
   });
 }
 

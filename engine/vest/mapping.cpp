@@ -134,6 +134,23 @@ Status CalibrationJob::Validate() const {
   return Status::Ok();
 }
 
+std::vector<SiteReading> mean_readings(std::span<const std::vector<SiteReading>> samples) {
+  size_t sites = 0;
+  for (const std::vector<SiteReading>& sample : samples) sites = std::max(sites, sample.size());
+  std::vector<SiteReading> mean(sites);
+  std::vector<glm::quat> held;
+  for (size_t i = 0; i < sites; ++i) {
+    held.clear();
+    for (const std::vector<SiteReading>& sample : samples) {
+      if (i < sample.size() && sample[i].valid) held.push_back(sample[i].sensor);
+    }
+    if (held.empty()) continue;
+    const std::vector<float> weights(held.size(), 1.0f);
+    mean[i] = {blend_rotations(held, weights), true};
+  }
+  return mean;
+}
+
 Status CalibrationJob::Run() const {
   if (Status s = Validate(); !s) return s;
   Calibration result;

@@ -50,6 +50,14 @@ struct Calibration {
 Result<std::vector<SiteBinding>> bind_vest(const VestFile& vest, const Skeleton& skeleton,
                                           std::span<const std::string> channel_frames);
 
+// Each site's reading while the performer holds a pose, from several samples of the hold
+// (samples[k][i]: site i at sample k): per site the chordal mean (blend_rotations, equal
+// weights) of its valid samples; invalid where a site has none. Calibrating on this rather
+// than on one sample keeps the sensors' noise out of the references: one sample's noise would
+// stay in every mapped frame as a constant offset (docs/vest.md, "Calibrating"). Used by the
+// runtime's countdown (its last calibration_window_s) and by averaged_readings().
+std::vector<SiteReading> mean_readings(std::span<const std::vector<SiteReading>> samples);
+
 // T-pose (the character's rest pose) calibration.
 struct CalibrationJob {
   std::span<const SiteBinding> sites;

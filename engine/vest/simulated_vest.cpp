@@ -278,17 +278,13 @@ Result<SimulatedVestOptions> parse_sim_options(std::string_view text) {
 std::vector<SiteReading> averaged_readings(const SimulatedVest& sim, double from_s, double to_s) {
   const double rate = sim.options().rate_hz;
   const uint64_t first = uint64_t(std::ceil(from_s * rate)), last = uint64_t(std::ceil(to_s * rate));
-  std::vector<std::vector<glm::quat>> per_site(sim.sites().size());
+  std::vector<std::vector<SiteReading>> samples;
   for (uint64_t k = first; k < std::max(last, first + 1); ++k) {
     const SimulatedFrame f = sim.frame(k);
-    for (size_t i = 0; i < f.readings.size(); ++i) per_site[i].push_back(f.readings[i]);
+    std::vector<SiteReading>& sample = samples.emplace_back();
+    for (const glm::quat& q : f.readings) sample.push_back({q, true});
   }
-  std::vector<SiteReading> readings;
-  for (const std::vector<glm::quat>& samples : per_site) {
-    const std::vector<float> weights(samples.size(), 1.0f);
-    readings.push_back({blend_rotations(samples, weights), true});
-  }
-  return readings;
+  return mean_readings(samples);
 }
 
 }  // namespace dx::vest

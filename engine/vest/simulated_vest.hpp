@@ -108,7 +108,8 @@ class SimulatedVest {
 Status parse_sim_option(std::string_view key, std::string_view value, SimulatedVestOptions& options);
 Result<SimulatedVestOptions> parse_sim_options(std::string_view text);
 
-// Averaged readings over [from_s, to_s) of the stream: what a calibration holding still reads.
+// Averaged readings over [from_s, to_s) of the stream (mean_readings() of its frames): what a
+// calibration holding still reads.
 std::vector<SiteReading> averaged_readings(const SimulatedVest& sim, double from_s, double to_s);
 
 }  // namespace dx::vest

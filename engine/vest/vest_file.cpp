@@ -147,6 +147,17 @@ Status parse_glove(const Json& root, VestFile& vest, std::string_view source) {
   return Status::Ok();
 }
 
+// An optional number of seconds in 0..60 at the root; `value` keeps its default when absent.
+Status seconds_field(const Json& root, const char* key, std::string_view source, double& value) {
+  if (!root.contains(key)) return Status::Ok();
+  const Json& field = root.at(key);
+  if (!field.is_number() || field.get<double>() < 0 || field.get<double>() > 60) {
+    return make_error("{}: /{}: expected a number of seconds in 0..60", source, key);
+  }
+  value = field.get<double>();
+  return Status::Ok();
+}
+
 }  // namespace
 
 const char* to_string(HeadingMode mode) {
@@ -176,7 +187,7 @@ Result<VestFile> parse_vest(std::string_view json_text, std::string_view source)
   Json root = Json::parse(json_text, nullptr, false);
   if (root.is_discarded()) return make_error("{}: not valid JSON", source);
   if (!root.is_object()) return make_error("{}: expected a JSON object", source);
-  if (Status s = check_keys(root, "", {"name", "sites", "heading", "heading_site", "countdown_s", "glove"}, source); !s) {
+  if (Status s = check_keys(root, "", {"name", "sites", "heading", "heading_site", "countdown_s", "calibration_window_s", "glove"}, source); !s) {
     return s.error();
   }
   VestFile vest;
@@ -185,13 +196,8 @@ Result<VestFile> parse_vest(std::string_view json_text, std::string_view source)
   vest.name = *name;
   if (Status s = parse_sites(root, vest, source); !s) return s.error();
   if (Status s = parse_heading(root, vest, source); !s) return s.error();
-  if (root.contains("countdown_s")) {
-    const Json& c = root.at("countdown_s");
-    if (!c.is_number() || c.get<double>() < 0 || c.get<double>() > 60) {
-      return make_error("{}: /countdown_s: expected a number of seconds in 0..60", source);
-    }
-    vest.countdown_s = c.get<double>();
-  }
+  if (Status s = seconds_field(root, "countdown_s", source, vest.countdown_s); !s) return s.error();
+  if (Status s = seconds_field(root, "calibration_window_s", source, vest.calibration_window_s); !s) return s.error();
   if (Status s = parse_glove(root, vest, source); !s) return s.error();
   return vest;
 }

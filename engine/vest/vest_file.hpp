@@ -8,6 +8,7 @@
 //    "heading": "north",              // north | sensor | free (docs/vest.md)
 //    "heading_site": "spine",
 //    "countdown_s": 3,
+//    "calibration_window_s": 0.5,     // the T-pose is the mean of the countdown's last 0.5 s
 //    "glove": {"channel": "right_glove", "device": "glove5dt"}}
 //
 // A site's role (a VRM humanBone) defaults from its name (spine, chest, head, neck, pelvis,
@@ -49,6 +50,9 @@ struct VestFile {
   HeadingMode heading = HeadingMode::Sensor;
   std::string heading_site;  // a site name; "" when heading is North
   double countdown_s = 3.0;
+  // The runtime calibrates on the mean of each sensor's readings over the countdown's last
+  // calibration_window_s (all of it when the countdown is shorter; 0: its last reading alone).
+  double calibration_window_s = 0.5;
   std::optional<GloveBinding> glove;
 
   const Site* site(std::string_view name) const;

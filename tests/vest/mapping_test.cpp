@@ -262,4 +262,19 @@ TEST(VestMapping, MissingRoleIsNamed) {
       << bound.error().message;
 }
 
+// mean_readings(): per site the mean of its valid samples, whichever sign each quaternion has;
+// a site silent in every sample stays invalid.
+TEST(VestMapping, MeanReadingsAverageEachSitesValidSamples) {
+  const glm::vec3 axis = glm::normalize(glm::vec3(1, 2, 3));
+  const glm::quat a = glm::angleAxis(glm::radians(10.0f), axis), b = glm::angleAxis(glm::radians(20.0f), axis);
+  const std::vector<std::vector<SiteReading>> samples = {
+      {{a, true}, {a, false}}, {{-b, true}, {b, false}}, {{glm::quat(1, 0, 0, 0), false}, {a, false}}};
+  const std::vector<SiteReading> mean = mean_readings(samples);
+  ASSERT_EQ(mean.size(), 2u);
+  EXPECT_TRUE(mean[0].valid);
+  EXPECT_LT(rotation_distance_deg(mean[0].sensor, glm::angleAxis(glm::radians(15.0f), axis)), 0.01f);
+  EXPECT_FALSE(mean[1].valid);
+  EXPECT_TRUE(mean_readings({}).empty());
+}
+
 }  // namespace

@@ -13,7 +13,7 @@ std::string error_of(const std::string& json) {
 }
 
 TEST(VestFile, ParsesThePapersRig) {
-  auto vest = parse_vest(R"({"name": "paper", "heading": "north", "countdown_s": 2.5,
+  auto vest = parse_vest(R"({"name": "paper", "heading": "north", "countdown_s": 2.5, "calibration_window_s": 1.25,
     "sites": [{"site": "spine", "frame": "miniahrs"}, {"site": "head", "channel": "unit1", "device": "threespace"},
               {"site": "right_upper_arm"}, {"site": "right_forearm"}, {"site": "grip", "role": "rightHand"}],
     "glove": {"channel": "right_glove"}})", "v.json");
@@ -28,6 +28,7 @@ TEST(VestFile, ParsesThePapersRig) {
   EXPECT_EQ(vest->sites[4].role, "rightHand");
   EXPECT_EQ(vest->heading, HeadingMode::North);
   EXPECT_DOUBLE_EQ(vest->countdown_s, 2.5);
+  EXPECT_DOUBLE_EQ(vest->calibration_window_s, 1.25);
   ASSERT_TRUE(vest->glove.has_value());
   EXPECT_EQ(vest->glove->channel, "right_glove");
 }
@@ -39,13 +40,15 @@ TEST(VestFile, RoleNamedSitesAndDefaults) {
   EXPECT_EQ(vest->sites[1].role, "hips");
   EXPECT_EQ(vest->heading, HeadingMode::Sensor);
   EXPECT_EQ(vest->heading_site, "leftUpperArm");  // the first site unless told
+  EXPECT_DOUBLE_EQ(vest->countdown_s, 3.0);
+  EXPECT_DOUBLE_EQ(vest->calibration_window_s, 0.5);
 }
 
 TEST(VestFile, UnknownKeysNameTheirJsonPath) {
   EXPECT_EQ(error_of(R"({"sites": [{"site": "head", "chanel": "x"}]})"),
             "v.json: /sites/0/chanel: unknown key (known: site, role, channel, device, frame)");
   EXPECT_EQ(error_of(R"({"sites": [{"site": "head"}], "colour": 1})"),
-            "v.json: /colour: unknown key (known: name, sites, heading, heading_site, countdown_s, glove)");
+            "v.json: /colour: unknown key (known: name, sites, heading, heading_site, countdown_s, calibration_window_s, glove)");
   EXPECT_NE(error_of(R"({"sites": [{"site": "head"}], "glove": {"chan": "g"}})").find("/glove/chan: unknown key"), std::string::npos);
 }
 
@@ -59,6 +62,8 @@ TEST(VestFile, BadSitesAreRefused) {
   EXPECT_NE(error_of(R"({"sites": [{"site": "head"}], "heading": "west"})").find("/heading: 'west' is not north"), std::string::npos);
   EXPECT_NE(error_of(R"({"sites": [{"site": "head"}], "heading_site": "spine"})").find("/heading_site: 'spine' is not one of the sites"), std::string::npos);
   EXPECT_NE(error_of(R"({"sites": [{"site": "head"}], "countdown_s": -1})").find("/countdown_s"), std::string::npos);
+  EXPECT_EQ(error_of(R"({"sites": [{"site": "head"}], "calibration_window_s": "half"})"),
+            "v.json: /calibration_window_s: expected a number of seconds in 0..60");
   EXPECT_EQ(error_of("{not json"), "v.json: not valid JSON");
 }
 
