@@ -216,39 +216,53 @@ bool DetectStrokeJob::DriftingHold(const std::vector<float>& speed, StrokeResult
   return true;
 }
 
-// Step 5's refinement of an accepted stroke: a hold's arrival, the velocity reversal or the
-// parabola's vertex.
+// Step 5's refinement of an accepted stroke: between the turning point (velocity reversal or
+// parabola vertex) and a hold's arrival, by the length of the slow run around the minimum.
 void DetectStrokeJob::Refine(const std::vector<float>& speed, int window, StrokeResult& result) const {
   const int lo = result.outward_peak_frame, hi = result.return_peak_frame;
-  int stroke = result.stroke_frame;
+  const int minimum = result.stroke_frame;
   const float smaller_peak = std::min(result.outward_peak_speed, result.return_peak_speed);
-  // A hold: the hand arrives, stays, then returns. When the slow run around the minimum
-  // (within 5% of the speed range) lasts at least two filter windows, the stroke is its first
-  // frame, so examples with holds of different lengths align on the moment the hand reaches
-  // the target; the minimum inside a hold is only noise.
+  // The slow run: the frames around the minimum within 5% of the speed range above it.
   const float plateau = result.stroke_speed + 0.05f * (smaller_peak - result.stroke_speed);
-  int run_start = stroke, run_end = stroke;
+  int run_start = minimum, run_end = minimum;
   while (run_start - 1 > lo && speed[run_start - 1] <= plateau) --run_start;
   while (run_end + 1 < hi && speed[run_end + 1] <= plateau) ++run_end;
-  const bool hold = run_end - run_start + 1 >= 2 * std::max(window, 3);
-  // The filters move a minimum towards the slower side when the hand arrives faster than it
-  // leaves (or the reverse). Where the hand turns back, its velocity along the outward
-  // direction changes sign: take that zero crossing near the minimum, linearly interpolated.
-  const double reversal = hold ? -1.0 : velocity_reversal(wrist_positions, stroke, std::max(1, window / 2), lo, hi);
-  double position = stroke;
-  if (hold) {
-    position = stroke = run_start;
-  } else if (reversal >= 0.0) {
-    position = reversal;
-    stroke = int(std::lround(reversal));
-  } else if (stroke > lo && stroke < hi) {
-    // No reversal (the hand slows and goes on): vertex of the parabola through the minimum.
-    const double a = speed[stroke - 1], b = speed[stroke], c = speed[stroke + 1];
-    const double curvature = a - 2.0 * b + c;
-    if (a > b && c > b && curvature > 0.0) position += std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5);
-  }
-  result.stroke_frame = stroke;
+  const double position = StrokePosition(speed, window, minimum, lo, hi, run_start, run_end);
+  result.stroke_frame = int(std::lround(position));
   result.stroke_time_s = position / frame_rate;
+}
+
+// A hold (the hand arrives, stays, returns): a run of at least two filter windows; its stroke
+// is its first frame, so examples with holds of different lengths align on the moment the hand
+// reaches the target (the minimum inside a hold is only noise). A turning point: a run of at
+// most kTurnRun frames; its stroke is where the hand turns back. Between the two the stroke
+// moves linearly with the run's length from the turning point to the run's first frame, so
+// it never jumps when noise lengthens or shortens a plateau by a frame: a demonstrated take
+// then aligns as the same capture imported from its file.
+double DetectStrokeJob::StrokePosition(const std::vector<float>& speed, int window, int minimum, int lo, int hi,
+                                       int run_start, int run_end) const {
+  constexpr int kTurnRun = 3;
+  const int hold_run = 2 * std::max(window, 3);
+  const double hold_share =
+      std::clamp(double(run_end - run_start + 1 - kTurnRun) / double(hold_run - kTurnRun), 0.0, 1.0);
+  if (hold_share >= 1.0) return run_start;
+  const double turn = TurningPoint(speed, window, minimum, lo, hi);
+  return turn + hold_share * (run_start - turn);
+}
+
+// The filters move a minimum towards the slower side when the hand arrives faster than it
+// leaves (or the reverse). Where the hand turns back, its velocity along the outward direction
+// changes sign: that zero crossing near the minimum, linearly interpolated; when the hand
+// slows and goes on sideways instead, the vertex of the parabola through the minimum.
+double DetectStrokeJob::TurningPoint(const std::vector<float>& speed, int window, int minimum, int lo,
+                                     int hi) const {
+  const double reversal = velocity_reversal(wrist_positions, minimum, std::max(1, window / 2), lo, hi);
+  if (reversal >= 0.0) return reversal;
+  if (minimum <= lo || minimum >= hi) return minimum;
+  const double a = speed[minimum - 1], b = speed[minimum], c = speed[minimum + 1];
+  const double curvature = a - 2.0 * b + c;
+  if (!(a > b && c > b && curvature > 0.0)) return minimum;
+  return minimum + std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5);
 }
 
 std::vector<glm::vec3> wrist_track(const Skeleton& skeleton, const Motion& motion, int hand_joint) {

@@ -14,7 +14,10 @@
 //      side when the hand arrives faster than it leaves; a parabola through the minimum when
 //      there is no such reversal. When the hand holds (a run of at least two windows of frames
 //      within 5% of the speed range above the minimum), the first frame of that run: the moment
-//      the hand arrives, not a noise minimum inside the hold.
+//      the hand arrives, not a noise minimum inside the hold. Runs between 3 frames and two
+//      windows move the stroke linearly from the turning point to the run's first frame with
+//      their length, so noise that adds or removes a frame of plateau moves the stroke a
+//      little, never from one end of the plateau to the other.
 //   6. a hold that drifts (the hand keeps moving slowly at the target, and returns slower than
 //      it went out, so the minimum is not below max_pause x the smaller peak): accepted when
 //      the minimum is below max_pause x the outward peak and below max_drift_pause x the return
@@ -81,6 +84,9 @@ struct DetectStrokeJob {
   bool StrokeAtEnd(const std::vector<float>& speed, int extreme, float reach) const;
   bool DriftingHold(const std::vector<float>& speed, StrokeResult& result) const;
   void Refine(const std::vector<float>& speed, int window, StrokeResult& result) const;
+  double StrokePosition(const std::vector<float>& speed, int window, int minimum, int lo, int hi, int run_start,
+                        int run_end) const;
+  double TurningPoint(const std::vector<float>& speed, int window, int minimum, int lo, int hi) const;
 };
 
 // Wrist positions of `motion` relative to the root joint's position, one per frame.

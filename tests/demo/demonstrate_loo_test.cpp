@@ -82,14 +82,13 @@ TEST(DemonstrateStream, RaiseUpsBecomeExamplesWavesAreRejectedAndLooMatchesImpor
     std::printf("eval loo %-17s median rms: imported %.3f deg, demonstrated %.3f deg\n", method.c_str(), imported,
                 demonstrated.at(method));
   }
-  // Not the "within 0.5 deg" (docs/demonstration.md has the measurement): on five
-  // examples the figures follow the strokes' timing. 004's stroke lies on a flat plateau (9
-  // frames within 5% of the speed range, one short of DetectStrokeJob's hold rule): the
-  // capture's minimum is at its end (0.89 s), 1 deg of sensor noise moves it along it (0.65 s
-  // with seed 7), and that alone moves inverse_blending's median by 1 to 2 deg. What the
-  // vest must not do is make the demonstrated cluster worse than the imported one.
-  EXPECT_GT(demonstrated.at("inverse_blending"), 0.0);
-  EXPECT_LE(demonstrated.at("inverse_blending"), direct.at("inverse_blending") + 0.5);
+  // The "within 0.5 deg", for the solver the trainer uses. Since the stroke moves
+  // continuously with a plateau's length (DetectStrokeJob), 004's flat plateau no longer puts
+  // the capture's stroke at the plateau's end and the demonstrated one at its start; with 1 deg
+  // of sensor noise inverse_blending's median is within 0.43 deg of the import for seeds 1-5
+  // and 7 (docs/demonstration.md). The baselines move more with the noise (nearest_ik, one
+  // example, changes its pick) and are printed only.
+  EXPECT_NEAR(demonstrated.at("inverse_blending"), direct.at("inverse_blending"), 0.5);
 }
 
 }  // namespace

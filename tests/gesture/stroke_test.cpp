@@ -89,6 +89,33 @@ TEST(DetectStroke, HoldGivesArrivalNotMiddle) {
   EXPECT_LE(d.result.stroke_time_s, g.stroke + 3.0 / 30.0);  // middle of the hold would be 1.3 s
 }
 
+// A plateau a little shorter than a hold (DetectStrokeJob's two filter windows) used to take
+// the velocity reversal, which sensor noise slides along the plateau: one frame of plateau
+// more or less moved the stroke from the arrival to the end. Now the stroke moves with the
+// plateau's length, from the turning point to the arrival: for every hold from none to 0.4 s
+// it stays near the arrival and moves by little from one length to the next (with 1 mm of
+// noise, before: up to 7.5 frames late and jumps of 6.5 frames; now at most 3.3 and 2.4).
+TEST(DetectStroke, StrokeMovesLittleWhenAPlateauGrowsByAFrame) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    double previous = -1.0;
+    for (int hold_frames = 0; hold_frames <= 12; ++hold_frames) {
+      GestureSpec g;
+      g.stroke = 1.0;
+      g.hold = hold_frames / 30.0;
+      g.return_end = 2.6;
+      const Detected d = detect(track_of(g, 0.5f, 0.001f, seed));
+      ASSERT_TRUE(d.ok) << d.reason;
+      const double frames_late = (d.result.stroke_time_s - g.stroke) * 30.0;
+      EXPECT_GT(frames_late, -2.0) << "seed " << seed << ", hold " << hold_frames << " frames";
+      EXPECT_LT(frames_late, 3.5) << "seed " << seed << ", hold " << hold_frames << " frames";
+      if (previous >= 0.0)
+        EXPECT_LT(std::fabs(d.result.stroke_time_s - previous) * 30.0, 2.5)
+            << "seed " << seed << ": the stroke jumped when the hold grew to " << hold_frames << " frames";
+      previous = d.result.stroke_time_s;
+    }
+  }
+}
+
 TEST(DetectStroke, WorksInCentimetres) {
   GestureSpec g;
   auto track = track_of(g, 0.5f);

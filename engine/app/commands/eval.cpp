@@ -210,9 +210,11 @@ struct EvalLooJob {
                            {"not_ok", m.not_ok},
                            {"max_correction_deg", summary_json(summarize(m.max_correction_deg), true)},
                            {"jerk_ratio", summary_json(summarize(m.jerk_ratio), true)},
-                           {"not_ok_in_coverage", m.not_ok_in_coverage}};
+                           {"not_ok_in_coverage", m.not_ok_in_coverage},
+                           {"rms_deg_per_example", m.rms_deg}};
     }
     nlohmann::ordered_json out{{"examples", s.motions.size()},
+                               {"example_names", s.example_names},
                                {"distance_m", distance_m},
                                {"units_per_metre", s.units_per_metre},
                                {"methods", methods},
