@@ -96,6 +96,9 @@ class PointingSession {
   bool character_error() const { return character_error_; }
   // Loads the cluster again (the demonstration changed it): the next selection uses it.
   void reload();
+  // The character's arm limits from now on (the next selection solves with them): `run --edit`
+  // follows the edited scenario's `ik_limits`.
+  void set_ik_limits(const std::optional<CharacterArmLimits>& limits) { options_.ik_limits = limits; }
   bool available() const { return load_error_.empty(); }
   const PointingState& state() const { return state_; }
 

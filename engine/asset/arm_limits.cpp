@@ -12,12 +12,7 @@ using nlohmann::json;
 
 // The numeric fields after `enabled` (bit 0), in the table's order, with the bounds ik.arm
 // accepts (ArmLimits::validate), so a bad value is refused where the author wrote it.
-struct NumberField {
-  const char* name;
-  float CharacterArmLimits::*member;
-  float lo, hi;
-};
-constexpr NumberField kNumberFields[] = {
+constexpr ArmLimitField kNumberFields[] = {
     {"shoulder_swing_max_deg", &CharacterArmLimits::shoulder_swing_max_deg, 0.0f, 180.0f},
     {"shoulder_swing_forward_deg", &CharacterArmLimits::shoulder_swing_forward_deg, -90.0f, 90.0f},
     {"shoulder_swing_up_deg", &CharacterArmLimits::shoulder_swing_up_deg, -90.0f, 90.0f},
@@ -29,8 +24,8 @@ constexpr NumberField kNumberFields[] = {
     {"wrist_twist_min_deg", &CharacterArmLimits::wrist_twist_min_deg, -180.0f, 180.0f},
     {"wrist_twist_max_deg", &CharacterArmLimits::wrist_twist_max_deg, -180.0f, 180.0f},
 };
-constexpr uint32_t kEnabledBit = 1u;
-uint32_t number_bit(size_t i) { return 2u << i; }
+constexpr uint32_t kEnabledBit = kArmLimitsEnabledBit;
+constexpr uint32_t number_bit(size_t i) { return arm_limit_field_bit(i); }
 
 // Each min/max pair must stay ordered once merged with the table (a max below the table's min
 // is as wrong as a reversed pair); the error names the field the author gave.
@@ -64,15 +59,22 @@ Result<CharacterArmLimits> parse_character_arm_limits(const json& j, const std::
     size_t i = 0;
     while (i < std::size(kNumberFields) && key != kNumberFields[i].name) ++i;
     if (i == std::size(kNumberFields)) return make_error("{}/{}: unknown key", prefix, key);
-    const NumberField& field = kNumberFields[i];
+    const ArmLimitField& field = kNumberFields[i];
     const double v = value.is_number() ? value.get<double>() : NAN;
-    if (!std::isfinite(v) || v < field.lo || v > field.hi)
-      return make_error("{}/{}: expected a number of degrees in [{}, {}]", prefix, key, field.lo, field.hi);
+    if (!std::isfinite(v) || v < field.min_deg || v > field.max_deg)
+      return make_error("{}/{}: expected a number of degrees in [{}, {}]", prefix, key, field.min_deg, field.max_deg);
     limits.*field.member = static_cast<float>(v);
     limits.given |= number_bit(i);
   }
   if (Status s = check_ranges(limits, prefix); !s) return s.error();
   return limits;
+}
+
+std::span<const ArmLimitField> arm_limit_fields() { return kNumberFields; }
+
+Result<CharacterArmLimits> reread_character_arm_limits(const CharacterArmLimits& limits, const std::string& source,
+                                                       const std::string& path) {
+  return parse_character_arm_limits(json::parse(character_arm_limits_json(limits).dump()), source, path);
 }
 
 nlohmann::ordered_json character_arm_limits_json(const CharacterArmLimits& limits) {

@@ -5,6 +5,7 @@
 // Reading is strict, as scenarios are: an unknown key, a wrong type, a value out of range or an
 // empty range is an error naming the source and the JSON path.
 #include <cstdint>
+#include <span>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -31,6 +32,22 @@ struct CharacterArmLimits {
   uint32_t given = 0;  // bit i: field i of the JSON form was written (0: enabled, then the order above)
   bool operator==(const CharacterArmLimits&) const = default;
 };
+
+// The numeric fields after `enabled`, in the JSON's (and the table's) order, with the range the
+// loader accepts: what the scenario editor lists. Field i is bit arm_limit_field_bit(i) of `given`.
+struct ArmLimitField {
+  const char* name;  // the JSON key, e.g. "elbow_flexion_max_deg"
+  float CharacterArmLimits::*member;
+  float min_deg, max_deg;
+};
+std::span<const ArmLimitField> arm_limit_fields();
+inline constexpr uint32_t kArmLimitsEnabledBit = 1u;  // `given` bit of "enabled"
+constexpr uint32_t arm_limit_field_bit(size_t i) { return 2u << i; }
+
+// Limits as the loader would read back their JSON form (character_arm_limits_json), the same
+// errors included: how an edit is checked before it is applied.
+Result<CharacterArmLimits> reread_character_arm_limits(const CharacterArmLimits& limits, const std::string& source,
+                                                       const std::string& path);
 
 // An object of overrides, e.g. {"elbow_flexion_max_deg": 20}. Errors read
 // "<source>: <path>/<key>: <reason>" (path "" for a file of its own, "/character/ik_limits" in a scenario).

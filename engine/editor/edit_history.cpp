@@ -46,6 +46,7 @@ void apply_change(Scenario& scenario, const Change& change, bool forwards) {
         else if constexpr (std::is_same_v<C, CameraChange>) put(scenario.cameras, c.index, from, to);
         else if constexpr (std::is_same_v<C, SequenceChange>) put(scenario.sequences, c.index, from, to);
         else if constexpr (std::is_same_v<C, CharacterChange>) scenario.character.transform = to;
+        else if constexpr (std::is_same_v<C, ArmLimitsChange>) scenario.character.ik_limits = to;
         else scenario.lights = to;
       },
       change);

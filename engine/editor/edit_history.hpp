@@ -35,13 +35,17 @@ struct CameraChange {
 struct LightsChange {
   ScenarioLights before, after;
 };
+// The character's arm limits (`ik_limits`; none: the humanoid table).
+struct ArmLimitsChange {
+  std::optional<CharacterArmLimits> before, after;
+};
 // A training sequence replaced (a step added, removed, moved or edited), inserted or deleted at
 // `index`: a sequence is small, so each record holds it whole.
 struct SequenceChange {
   size_t index = 0;
   std::optional<ScenarioSequence> before, after;
 };
-using Change = std::variant<ObjectChange, CharacterChange, CameraChange, LightsChange, SequenceChange>;
+using Change = std::variant<ObjectChange, CharacterChange, CameraChange, LightsChange, SequenceChange, ArmLimitsChange>;
 
 struct EditRecord {
   std::string label;      // "move pump": shown beside Undo / Redo

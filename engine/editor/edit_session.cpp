@@ -190,6 +190,34 @@ Status EditSession::set_lights(const ScenarioLights& lights, uint64_t merge_key)
   return commit({"lights", LightsChange{scenario_.lights, lights}, merge_key});
 }
 
+Status EditSession::set_ik_limits(const std::optional<CharacterArmLimits>& limits, uint64_t merge_key) {
+  std::optional<CharacterArmLimits> stored;
+  if (limits) {
+    auto reread = reread_character_arm_limits(*limits, "arm limits", "/character/ik_limits");
+    if (!reread) return reread.error();
+    stored = *reread;
+  }
+  if (stored == scenario_.character.ik_limits) return {};
+  return commit({stored ? "arm limits" : "arm limits to the humanoid table", ArmLimitsChange{scenario_.character.ik_limits, stored},
+                 merge_key});
+}
+
+Status EditSession::set_ik_limit(size_t field, float degrees, uint64_t merge_key) {
+  const auto fields = arm_limit_fields();
+  if (field >= fields.size()) return make_error("arm limits: no field #{}", field);
+  CharacterArmLimits limits = scenario_.character.ik_limits.value_or(CharacterArmLimits{});
+  limits.*fields[field].member = degrees;
+  limits.given |= arm_limit_field_bit(field);
+  return set_ik_limits(limits, merge_key);
+}
+
+Status EditSession::set_ik_limits_enabled(bool enabled) {
+  CharacterArmLimits limits = scenario_.character.ik_limits.value_or(CharacterArmLimits{});
+  limits.enabled = enabled;
+  limits.given |= kArmLimitsEnabledBit;
+  return set_ik_limits(limits);
+}
+
 bool EditSession::undo() {
   const EditRecord* record = history_.undo(scenario_);
   if (!record) return false;

@@ -64,6 +64,14 @@ class EditSession {
   // The camera `name` (added, or replaced when it exists) at this view.
   Status save_camera(const std::string& name, const glm::vec3& position, const glm::vec3& target, float fov_deg);
   Status set_lights(const ScenarioLights& lights, uint64_t merge_key = 0);
+  // The character's arm limits (`ik_limits`, docs/scenarios.md), checked and stored as the loader
+  // reads their JSON back (only the fields marked in `given` are kept); none: the humanoid
+  // table, the key removed (the panel's reset).
+  Status set_ik_limits(const std::optional<CharacterArmLimits>& limits, uint64_t merge_key = 0);
+  // One field of them, arm_limit_fields()[field] in degrees, written to the file from now on
+  // (the others keep following the table unless given); `enabled`: false switches them off.
+  Status set_ik_limit(size_t field, float degrees, uint64_t merge_key = 0);
+  Status set_ik_limits_enabled(bool enabled);
 
   // ---- training sequences (edit_session_sequences.cpp; docs/scenarios.md, "Sequences") ----
   // Steps are stored as the file stores them: fields their type does not save are cleared, so

@@ -344,6 +344,8 @@ void EditorFeature::Impl::trace(const ViewProjection& view) {
   ui_trace::state("edit_hover", handle_name(hovered));
   static const char* const kPlaceNames[] = {"none", "shape", "prop", "trainer"};  // PlaceMode's order
   ui_trace::state("edit_place", kPlaceNames[int(place)]);
+  const auto& limits = session.scenario().character.ik_limits;  // as the file will have them
+  ui_trace::state("edit_ik_limits", limits ? character_arm_limits_json(*limits).dump().c_str() : "none");
   if (const auto t = session.selected_transform()) {
     ui_trace::state("edit_position", format_vec3(t->position).c_str());
     ui_trace::state("edit_rotation", format_vec3(t->rotation_deg).c_str());

@@ -65,6 +65,7 @@ struct EditorFeature::Impl {
   void object_fields(size_t index);
   void add_section();
   void trainer_camera_section();
+  void arm_limits_section();
   void lights_section();
   void prompt();
   void trace(const ViewProjection& view);

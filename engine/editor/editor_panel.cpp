@@ -28,6 +28,9 @@ void EditorFeature::Impl::panel() {
   if (ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) selection_section();
   if (ImGui::CollapsingHeader("Add", ImGuiTreeNodeFlags_DefaultOpen)) add_section();
   if (ImGui::CollapsingHeader("Trainer and cameras")) trainer_camera_section();
+  const bool arm_limits_open = ImGui::CollapsingHeader("Arm limits");
+  ui_trace::item_rect("edit_arm_limits_header");
+  if (arm_limits_open) arm_limits_section();
   if (ImGui::CollapsingHeader("Lights")) lights_section();
   ImGui::End();
 }
@@ -168,6 +171,31 @@ void EditorFeature::Impl::trainer_camera_section() {
       view->camera.target = c.target;
       view->camera.fov_y_deg = c.fov_deg;
     }
+  }
+}
+
+// The trainer's arm limits (`ik_limits`, docs/scenarios.md), one field per JSON key: a field
+// shows the humanoid table's value until edited, then it is written to the file (marked "*").
+// The label after "###" is the ImGui id, so the mark appearing mid-drag keeps the drag.
+void EditorFeature::Impl::arm_limits_section() {
+  const CharacterArmLimits shown = session.scenario().character.ik_limits.value_or(CharacterArmLimits{});
+  bool enabled = shown.enabled;
+  if (ImGui::Checkbox("Limits on", &enabled)) report(session.set_ik_limits_enabled(enabled));
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Off: the final arm IK has no joint limits (\"enabled\": false)");
+  ImGui::SameLine();  // the reset first: it stays in view when the fields run past the panel's end
+  ImGui::BeginDisabled(!session.scenario().character.ik_limits);
+  if (ImGui::Button("Humanoid table")) report(session.set_ik_limits(std::nullopt), "arm limits: the humanoid table");
+  ui_trace::item_rect("edit_arm_limits_reset_button");
+  ImGui::EndDisabled();
+  if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+    ImGui::SetTooltip("Every limit back to the humanoid table (the file's ik_limits removed)");
+  const auto fields = arm_limit_fields();
+  for (size_t i = 0; i < fields.size(); ++i) {
+    float degrees = shown.*fields[i].member;
+    const bool given = (shown.given & arm_limit_field_bit(i)) != 0;
+    const std::string label = std::string(fields[i].name) + (given ? " *" : "") + "###ik_" + fields[i].name;
+    const bool edited = ImGui::DragFloat(label.c_str(), &degrees, 0.5f, fields[i].min_deg, fields[i].max_deg, "%.1f");
+    if (const uint64_t key = field_key(); edited) report(session.set_ik_limit(i, degrees, key));
   }
 }
 

@@ -4,6 +4,8 @@
 
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "deixis/editor/edit_session.hpp"
 #include "editor_test_util.hpp"
 
@@ -179,6 +181,65 @@ TEST(EditSession, TrainerCamerasAndLightsAreUndoable) {
   ASSERT_TRUE(session.set_lights(lights));
   EXPECT_FALSE(session.save_camera("", {0.0f, 1.0f, 1.0f}, {0.0f, 0.0f, 0.0f}, 40.0f)) << "a camera needs a name";
   EXPECT_EQ(session.history().undo_depth(), 4u);
+  while (session.undo()) {
+  }
+  EXPECT_EQ(session.scenario(), original);
+}
+
+size_t arm_limit_field(const std::string& name) {
+  const auto fields = arm_limit_fields();
+  for (size_t i = 0; i < fields.size(); ++i)
+    if (fields[i].name == name) return i;
+  throw std::runtime_error("no arm limit field " + name);
+}
+
+nlohmann::json saved_character(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in).at("character");
+}
+
+// The character's arm limits: a field's drag is one undo step, a value the loader refuses is
+// refused with its JSON path and changes nothing, only the fields edited are saved, and the
+// reset removes the key (the humanoid table); every step undoes back to the loaded room.
+TEST(EditSession, ArmLimitsAreCheckedUndoableAndSavedAsTheirJson) {
+  EditSession session = open_room("arm_limits");
+  const Scenario original = session.scenario();
+  ASSERT_FALSE(original.character.ik_limits.has_value());
+  const size_t elbow_max = arm_limit_field("elbow_flexion_max_deg"), elbow_min = arm_limit_field("elbow_flexion_min_deg");
+  for (float deg : {60.0f, 40.0f, 25.0f}) ASSERT_TRUE(session.set_ik_limit(elbow_max, deg, /*merge_key=*/4));
+  EXPECT_EQ(session.history().undo_depth(), 1u) << "one drag, one step";
+  ASSERT_TRUE(session.scenario().character.ik_limits.has_value());
+  EXPECT_EQ(session.scenario().character.ik_limits->elbow_flexion_max_deg, 25.0f);
+  EXPECT_EQ(session.scenario().character.ik_limits->shoulder_swing_max_deg, CharacterArmLimits{}.shoulder_swing_max_deg);
+
+  const Scenario before_refusals = session.scenario();
+  Status refused = session.set_ik_limit(elbow_max, 200.0f);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.message().find("/character/ik_limits/elbow_flexion_max_deg: expected a number of degrees in [0, 180]"),
+            std::string::npos)
+      << refused.message();
+  refused = session.set_ik_limit(elbow_min, 30.0f);  // above the maximum of 25
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.message().find("the range is empty (elbow_flexion_min_deg = 30 > elbow_flexion_max_deg = 25)"),
+            std::string::npos)
+      << refused.message();
+  EXPECT_EQ(session.scenario(), before_refusals);
+  EXPECT_EQ(session.history().undo_depth(), 1u);
+
+  ASSERT_TRUE(session.set_ik_limits_enabled(false));
+  ASSERT_TRUE(session.save());
+  EXPECT_EQ(saved_character(session.path())["ik_limits"],
+            nlohmann::json::parse(R"({"enabled": false, "elbow_flexion_max_deg": 25.0})"));
+  auto reloaded = load_scenario(session.path());
+  ASSERT_TRUE(reloaded) << reloaded.error().message;
+  EXPECT_EQ(*reloaded, session.scenario());
+
+  ASSERT_TRUE(session.set_ik_limits(std::nullopt));  // the panel's "Humanoid table" reset
+  EXPECT_FALSE(session.scenario().character.ik_limits.has_value());
+  ASSERT_TRUE(session.save());
+  EXPECT_FALSE(saved_character(session.path()).contains("ik_limits"));
+  ASSERT_TRUE(session.undo());
+  EXPECT_EQ(session.scenario(), *reloaded);
   while (session.undo()) {
   }
   EXPECT_EQ(session.scenario(), original);

@@ -2,7 +2,7 @@
 // issue 12 asks: click an object, drag its X arrow, undo, redo, save with Ctrl+S; the saved file
 // has the moved position and nothing else changed, and the last frame shows the handles; drag a
 // tilted object's X ring; the unsaved-changes prompt's three answers; the coverage feedback for
-// a selected object out of reach.
+// a selected object out of reach; the trainer's arm limits reset to the humanoid table.
 // Where to click comes from the test's own projection of the scenario's camera (the editor's
 // ViewProjection) and from the editor's debug trace (DEIXIS_UI_TRACE: handle positions, the
 // selection, the drag); outcomes from the file the editor saved and the --screenshot it wrote.
@@ -530,6 +530,37 @@ TEST_F(EditorWindow, SelectingAnObjectOutOfCoverageSaysWhereToDemonstrate) {
   EXPECT_EQ(pointing.value("target", ""), "hanging_lamp") << pointing.dump();
   EXPECT_EQ(pointing.value("status", ""), "insufficient_examples") << pointing.dump();
   EXPECT_NE(pointing.value("reason", "").find("demonstrate more gestures towards"), std::string::npos) << pointing.dump();
+}
+
+// The trainer's arm limits in the Editor panel: a room whose trainer has a stiff elbow cannot
+// reach valve_wheel; opening "Arm limits" and clicking "Humanoid table" removes the override, the
+// trainer points again with the table (the run's report), and Ctrl+S saves the file without it.
+TEST_F(EditorWindow, TheHumanoidTableButtonResetsTheTrainersArmLimits) {
+  Scenario room = original_;
+  room.character.ik_limits = CharacterArmLimits{};
+  room.character.ik_limits->elbow_flexion_max_deg = 5.0f;
+  room.character.ik_limits->given = arm_limit_field_bit(6);  // elbow_flexion_max_deg
+  ASSERT_STREQ(arm_limit_fields()[6].name, "elbow_flexion_max_deg");
+  ASSERT_NO_FATAL_FAILURE(write_room(room));
+  extra_args_ = " --select valve_wheel";
+  ASSERT_NO_FATAL_FAILURE(start_editor("valve_wheel"));
+  ASSERT_TRUE(shows("edit_ik_limits", R"({"elbow_flexion_max_deg":5.0})")) << context();
+  ASSERT_NO_FATAL_FAILURE(click_button("edit_arm_limits_header"));
+  ASSERT_NO_FATAL_FAILURE(click_button("edit_arm_limits_reset_button"));
+  ASSERT_TRUE(shows("edit_ik_limits", "none")) << context();
+  ASSERT_TRUE(ctrl_press('s', "edit save key done")) << context();
+  EXPECT_EQ(end_with_escape(*input_, *deixis_, kTimeout), "");
+  auto saved = load_scenario(file().string());
+  ASSERT_TRUE(saved) << saved.error().message;
+  EXPECT_FALSE(saved->character.ik_limits.has_value());
+  saved->character.ik_limits = room.character.ik_limits;
+  EXPECT_EQ(*saved, original_) << "only the arm limits changed";
+  std::ifstream report_file(report());
+  const nlohmann::json pointing = nlohmann::json::parse(report_file, nullptr, false);
+  ASSERT_TRUE(pointing.is_object()) << "no report at " << report();
+  EXPECT_EQ(pointing.value("target", ""), "valve_wheel") << pointing.dump();
+  EXPECT_EQ(pointing.value("status", ""), "ok") << "pointed again with the table: " << pointing.dump();
+  EXPECT_TRUE(pointing["character"]["ik_limits"].is_null()) << pointing.dump();
 }
 
 }  // namespace

@@ -151,6 +151,8 @@ struct RunJob {
     if (demonstration) connect_demonstration(runtime_app, *demonstration, pointing.get());
     auto player = attach_sequences(runtime_app, pointing.get());
     if (!player) return fail(player.error().message);
+    if (editor && pointing && ik_limits.empty() && app.stage.character_path.empty())
+      follow_edited_ik_limits(runtime_app, *editor, pointing->session());
     if (editor && *player)  // the Sequence panel edits and plays the edited scenario
       (*player)->edit_with(editor->session().scenario(), [&editor](size_t& chosen) { editor->draw_sequence_editor(chosen); });
     const Status ran = runtime_app.run();
@@ -182,6 +184,17 @@ struct RunJob {
     auto session = editor::EditSession::open(app.stage.scenario_path);
     if (!session) return make_error("--edit: {}", session.error().message);
     return editor::EditorFeature::attach(runtime_app, std::move(*session));
+  }
+
+  // --edit: the scenario's own character points with the arm limits as edited (its `ik_limits`,
+  // undo and the Humanoid table reset included); --ik-limits or --character override them, as
+  // at start. Set each frame before gesture_playback (Animate) solves the editor's re-selection.
+  static void follow_edited_ik_limits(runtime::App& runtime_app, const editor::EditorFeature& editor,
+                                      PointingSession& session) {
+    runtime_app.world().add_system(ecs::Phase::Input, "editor_ik_limits", [&editor, &session](ecs::World&, const ecs::Tick&) {
+      const ScenarioCharacter& character = editor.session().scenario().character;
+      if (!character.model.empty()) session.set_ik_limits(character.ik_limits);  // as choose_stage_character
+    });
   }
 
   // The Sequence panel for the scenario's training sequences (none without a scenario file),
