@@ -12,9 +12,17 @@ constexpr uint64_t kMs = 1000000ull;
 
 using dx::test::isolated_host_options;
 
+// A virtual clock stepped by step(): a reopen must happen within the poll that makes it, not
+// whenever a worker thread finishes, so background_reopen is off.
+dx::WatchdogOptions reopen_in_poll() {
+  dx::WatchdogOptions options;
+  options.background_reopen = false;
+  return options;
+}
+
 struct KitRig {
   dx::PluginHost host{isolated_host_options()};
-  dx::DeviceManager devices{host, dx::WatchdogOptions{}, [](dx_log_level, const std::string&) {}};
+  dx::DeviceManager devices{host, reopen_in_poll(), [](dx_log_level, const std::string&) {}};
   uint64_t now = 0;
   KitRig() {
     const dx::PluginRecord& record = host.load(DEIXIS_KIT_FIXTURE);
