@@ -513,7 +513,10 @@ std::string DeviceManager::opens_in_flight() {
   for (const auto& slot : slots_) {
     if (slot->worker) list += fmt::format("{}id {}", list.empty() ? "" : ", ", slot->id);
   }
-  if (!retired_.empty()) list += fmt::format("{}{} of closed slots", list.empty() ? "" : ", ", retired_.size());
+  if (!retired_.empty())
+    list += fmt::format("{}{}", list.empty() ? "" : ", ",
+                        retired_.size() == 1 ? std::string("1 open of a closed slot")
+                                             : fmt::format("{} opens of closed slots", retired_.size()));
   return list;
 }
 
