@@ -118,13 +118,31 @@ struct FsGuard {
 struct ImageDecoder {
   bool decode = true;
   uint64_t max_pixels = 0;
+  const tinygltf::Model* model = nullptr;  // the model being loaded: its buffers are parsed first
   std::vector<std::string> warnings;
 
-  static bool load(tinygltf::Image* image, const int index, std::string*, std::string*, int, int,
+  // Debian's tinygltf hands an image's bufferView to the decoder without checking that it lies
+  // inside its buffer (found by fuzz_gltf: stb_image read past the buffer); check it here.
+  static bool buffer_view_fits(const tinygltf::Image& image, const tinygltf::Model& model, std::string& reason) {
+    if (image.bufferView < 0) return true;
+    const tinygltf::BufferView& view = model.bufferViews.at(size_t(image.bufferView));
+    const tinygltf::Buffer& buffer = model.buffers.at(size_t(view.buffer));
+    if (view.byteOffset <= buffer.data.size() && view.byteLength <= buffer.data.size() - view.byteOffset) return true;
+    reason = fmt::format("bufferView {} (bytes {} to {}) lies outside buffer {} ({} bytes)", image.bufferView,
+                         view.byteOffset, view.byteOffset + view.byteLength, view.buffer, buffer.data.size());
+    return false;
+  }
+
+  static bool load(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int,
                    const unsigned char* bytes, int size, void* user) {
     auto* decoder = static_cast<ImageDecoder*>(user);
     image->width = image->height = 0;
     image->image.clear();
+    std::string reason;
+    if (decoder->model && !buffer_view_fits(*image, *decoder->model, reason)) {
+      if (err) *err += fmt::format("image {}: {}", index, reason);
+      return false;
+    }
     if (!decoder->decode) return true;
     int width = 0, height = 0, channels = 0;
     if (!stbi_info_from_memory(bytes, size, &width, &height, &channels)) {
@@ -549,6 +567,7 @@ Result<Model> load_gltf(const std::string& path, const GltfImportOptions& option
   loader.SetImageLoader(&ImageDecoder::load, &decoder);
   loader.SetStoreOriginalJSONForExtrasAndExtensions(true);
   tinygltf::Model gltf;
+  decoder.model = &gltf;
   std::string err, warn;
   bool loaded = false;
   const bool binary = bytes->size() >= 4 && std::equal(bytes->begin(), bytes->begin() + 4, "glTF");
