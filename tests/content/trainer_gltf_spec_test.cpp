@@ -8,8 +8,10 @@
 
 namespace {
 
+// Each test writes its own file: ctest runs the two tests of this file at once.
 dx::test::GlbFile generated_trainer() {
-  const std::string path = std::string(DEIXIS_TEST_BINARY_DIR) + "/trainer_spec.glb";
+  const std::string path = std::string(DEIXIS_TEST_BINARY_DIR) + "/trainer_spec_" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".glb";
   EXPECT_TRUE((dx::trainer::MakeTrainerJob{path}.Run().ok()));
   dx::test::GlbFile glb;
   std::string error;
@@ -21,7 +23,8 @@ TEST(TrainerGltfSpec, PositionBoundsAreExactlyTheStoredFloats) {
   const auto glb = generated_trainer();
   size_t checked = 0;
   const auto mismatches = dx::test::float_bound_mismatches(glb, checked);
-  EXPECT_TRUE(mismatches.empty()) << mismatches.size() << " mismatches, first: " << mismatches.front();
+  EXPECT_TRUE(mismatches.empty()) << mismatches.size() << " mismatches, first: "
+                                  << (mismatches.empty() ? std::string() : mismatches.front());
   EXPECT_EQ(checked, 6u * 2u * 3u);  // six primitives' POSITION, min and max of x, y, z
 }
 

@@ -50,7 +50,12 @@ if(TARGET threespace AND TARGET glove5dt AND TARGET slimevr)
   add_executable(device_fault_tests device_fault_test.cpp)
   target_link_libraries(device_fault_tests PRIVATE deixis_fault_soak GTest::gtest_main)
   add_dependencies(device_fault_tests threespace glove5dt slimevr)
-  gtest_discover_tests(device_fault_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+  # RUN_SERIAL: pty bytes reach their reader through a kernel worker thread, and on the CI's
+  # 2-core VMs that worker waits in the run queue for up to 2-5 s while other tests keep both
+  # cores busy: every pty on the machine stalls at once (an independent canary pty too), which
+  # these tests would report as a driver that stopped delivering (docs/devices.md "Faults").
+  gtest_discover_tests(device_fault_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                       PROPERTIES RUN_SERIAL TRUE)
 
   add_executable(device_fault_soak device_fault_soak.cpp)
   target_link_libraries(device_fault_soak PRIVATE deixis_fault_soak nlohmann_json::nlohmann_json spdlog::spdlog)

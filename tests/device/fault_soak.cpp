@@ -164,7 +164,9 @@ Result<FaultSoakReport> run_fault_soak(const FaultSoakOptions& o) {
     for (uint64_t now = start; now < end; now = monotonic_now_ns()) {
       drive_faults(*rig, faults, lines, clock, report.units, report.longest_switch_s);
       samples.clear();
+      const uint64_t polling = monotonic_now_ns();
       devices.poll(now, samples);
+      report.longest_poll_s = std::max(report.longest_poll_s, double(monotonic_now_ns() - polling) * 1e-9);
       for (const DeviceSample& s : samples) {
         const int unit = rig->unit_of(spec_of[s.device_id], s.sample);
         if (unit < 0 || unit >= o.units) continue;
@@ -256,6 +258,7 @@ std::string FaultSoakReport::json() const {
   j["probe"] = {{"errors", probe.errors}, {"driver_errors", probe.driver_errors}, {"reopens", probe.reopens},
                 {"dropped", probe.dropped}, {"last_error", probe.last_error}};
   j["longest_switch_s"] = longest_switch_s;
+  j["longest_poll_s"] = longest_poll_s;
   j["final_status"] = final_status;
   return j.dump();
 }

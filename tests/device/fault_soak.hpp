@@ -63,6 +63,7 @@ struct FaultSoakReport {
   // The longest the host loop spent switching a unit's hardware (an unplug or replug runs on
   // it): while it does, no device is polled, so every unit's gap and recovery grow with it.
   double longest_switch_s = 0;
+  double longest_poll_s = 0;  // the longest DeviceManager::poll: a stall there is every unit's gap
   uint64_t samples() const;
   uint64_t outages() const;
   std::vector<double> recoveries() const;  // all units
