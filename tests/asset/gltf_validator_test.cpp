@@ -235,7 +235,9 @@ TEST_F(GltfValidator, SaveGltfOfASkinnedModelIsValid) {
 class GltfExportSpec : public ::testing::Test {
  protected:
   void SetUp() override {
-    path_ = (test::scratch_dir("export_spec") / "skinned.glb").string();
+    // A folder per test: ctest runs this fixture's tests at once, and scratch_dir() empties it.
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    path_ = (test::scratch_dir("export_spec_" + name) / "skinned.glb").string();
     ASSERT_TRUE(save_gltf(path_, skinned_model()).ok());
     std::string error;
     ASSERT_TRUE(test::read_glb(path_, glb_, error)) << error;

@@ -132,7 +132,8 @@ TEST(DeviceManager, StreamsEverySampleInTimestampOrder) {
   EXPECT_NEAR(sa.rate_hz, 16 * 60.0, 1.0) << "frames per second of arrival";
   EXPECT_NEAR(sa.last_sample_age_s, 0.0, 1e-9);
   EXPECT_EQ(sa.channels.size(), 7u);
-  EXPECT_TRUE(rig.logged("device 'sim_device' (id 1): connecting -> streaming")) << rig.lines.front();
+  EXPECT_TRUE(rig.logged("device 'sim_device' (id 1): connecting -> streaming"))
+      << (rig.lines.empty() ? "nothing logged" : rig.lines.front());
 }
 
 TEST(DeviceManager, UnplugReopensWithBackoff) {

@@ -18,9 +18,11 @@ using dx::test::run_command;
 const fs::path kDeixis = fs::path(DEIXIS_BIN_DIR) / "deixis";
 
 // The deixis binary in a folder of its own, so its built-in plugin folder (<dir>/plugins) is
-// empty: a hard link (the executable's folder is the link's), a copy when linking fails.
+// empty: a hard link (the executable's folder is the link's), a copy when linking fails. One
+// folder per test: ctest runs the tests at once, and each replaces its link before running it.
 fs::path lone_deixis() {
-  const fs::path dir = fs::path(DEIXIS_TEST_BINARY_DIR) / "ops_lone";
+  const fs::path dir = fs::path(DEIXIS_TEST_BINARY_DIR) /
+                       (std::string("ops_lone_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::create_directories(dir / "empty");
   const fs::path lone = dir / "deixis";
   std::error_code error;

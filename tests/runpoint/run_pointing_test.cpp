@@ -20,7 +20,8 @@ namespace fs = std::filesystem;
 
 using test::run_command;
 
-fs::path temp_path(const std::string& name) { return test::temp_path("deixis_runpoint_test_", name); }
+// Per test: ctest runs the tests at once, and each one plays into the frames folder.
+fs::path temp_path(const std::string& name) { return test::test_temp_path("deixis_runpoint_test_", name); }
 
 // Offscreen: 10 frames per second of scenario time, so 40 frames cover 4 s of the gesture.
 std::string offscreen_run(const std::string& args) {

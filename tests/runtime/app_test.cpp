@@ -246,8 +246,10 @@ TEST(App, ClickSelectsTheObjectUnderTheCursor) {
 
 namespace vest_tests {
 
+// Named after the test too: ctest runs the tests that write the same vest at once.
 std::string write_vest(const std::string& name, const std::string& json) {
-  const std::filesystem::path path = std::filesystem::temp_directory_path() / ("deixis_app_" + name + ".json");
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::filesystem::path path = std::filesystem::temp_directory_path() / ("deixis_app_" + test + "_" + name + ".json");
   std::ofstream(path) << json;
   return path.string();
 }

@@ -28,7 +28,8 @@ constexpr double kFps = 8.0;
 constexpr const char* kLeftTarget = "valve_wheel";
 constexpr const char* kRightTarget = "control_panel";
 
-fs::path temp_path(const std::string& name) { return test::temp_path("deixis_render_sequence_", name); }
+// Per test: ctest runs the tests at once, and several write room.json.
+fs::path temp_path(const std::string& name) { return test::test_temp_path("deixis_render_sequence_", name); }
 
 // The default room with the test's sequences, the character by absolute path (the file lives in /tmp).
 std::string write_room() {

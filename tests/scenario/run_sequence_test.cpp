@@ -21,7 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kFrameHz = 10.0;  // scenario seconds per offscreen frame: 0.1
 
-fs::path temp_path(const std::string& name) { return test::temp_path("deixis_run_sequence_", name); }
+// Per test: ctest runs the tests at once, and both write room.json.
+fs::path temp_path(const std::string& name) { return test::test_temp_path("deixis_run_sequence_", name); }
 
 // The default room with one sequence of every step type that takes time offscreen.
 std::string write_room() {

@@ -1,6 +1,7 @@
 #pragma once
 // Running shell command lines from tests (the deixis binary, as a user would) and naming
 // scratch files for them.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <array>
@@ -45,6 +46,13 @@ inline CommandResult run_deixis(const std::string& args, bool merge_stderr = fal
 // created or removed.
 inline std::filesystem::path temp_path(const std::string& prefix, const std::string& name) {
   return std::filesystem::temp_directory_path() / (prefix + name);
+}
+
+// temp_path with the running test's name too: <temp>/<prefix><Test>_<name>, for helpers that
+// several tests of a file call with the same name (ctest runs those tests at once).
+inline std::filesystem::path test_temp_path(const std::string& prefix, const std::string& name) {
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  return temp_path(prefix, (test != nullptr ? std::string(test->name()) + "_" : std::string()) + name);
 }
 
 }  // namespace dx::test
