@@ -24,13 +24,13 @@ TEST(KitSerialPort, BytesFlowBothWaysUntranslated) {
   // Bytes a cooked terminal would translate or eat: CR, LF, ^C, ^D, XOFF, 0xFF.
   const std::vector<uint8_t> raw = {0xF7, 0x0D, 0x0A, 0x03, 0x04, 0x13, 0xFF, 0x00};
   ASSERT_TRUE(port->write(raw, 1000, error)) << error;
-  EXPECT_EQ(pty.read(1000), raw);
+  EXPECT_EQ(pty.read(dx::test::kPtyPatienceMs), raw);
   pty.write(raw);
   std::vector<uint8_t> got;
   uint8_t buffer[64];
   while (got.size() < raw.size()) {
     size_t n = 0;
-    ASSERT_EQ(port->read(buffer, 1000, n, error), SerialPort::ReadResult::Data) << error;
+    ASSERT_EQ(port->read(buffer, dx::test::kPtyPatienceMs, n, error), SerialPort::ReadResult::Data) << error;
     got.insert(got.end(), buffer, buffer + n);
   }
   EXPECT_EQ(got, raw);
@@ -56,7 +56,7 @@ TEST(KitSerialPort, UnplugIsLostAndNamesThePort) {
   pty.unplug();
   uint8_t buffer[8];
   size_t n = 0;
-  EXPECT_EQ(port->read(buffer, 1000, n, error), SerialPort::ReadResult::Lost);
+  EXPECT_EQ(port->read(buffer, dx::test::kPtyPatienceMs, n, error), SerialPort::ReadResult::Lost);
   EXPECT_NE(error.find(link), std::string::npos) << error;
   EXPECT_FALSE(dx::kit::serial_port_exists(link));
   pty.replug();  // the same path again, a new pty behind it
@@ -64,7 +64,7 @@ TEST(KitSerialPort, UnplugIsLostAndNamesThePort) {
   port = SerialPort::open(link, 115200, error);
   ASSERT_NE(port, nullptr) << error;
   pty.write(std::vector<uint8_t>{0x42});
-  EXPECT_EQ(port->read(buffer, 1000, n, error), SerialPort::ReadResult::Data);
+  EXPECT_EQ(port->read(buffer, dx::test::kPtyPatienceMs, n, error), SerialPort::ReadResult::Data);
   EXPECT_EQ(buffer[0], 0x42);
 }
 
@@ -124,7 +124,7 @@ TEST(KitSerialPort, BarePseudoTerminalOpensToo) {
   auto port = SerialPort::open(pty.port(), 9600, error);
   ASSERT_NE(port, nullptr) << error;
   ASSERT_TRUE(port->write(std::vector<uint8_t>{'A'}, 1000, error)) << error;
-  EXPECT_EQ(pty.read(1000), std::vector<uint8_t>{'A'});
+  EXPECT_EQ(pty.read(dx::test::kPtyPatienceMs), std::vector<uint8_t>{'A'});
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
+#include <functional>
 
 #include "deixis/recording/recording.hpp"
 #include "deixis/runtime/systems.hpp"
@@ -65,6 +67,18 @@ bool run_until(App& app, int limit, const std::function<bool()>& done) {
   return done();
 }
 
+// Frames until `done` or `seconds` of real time: hardware on a pty needs time, not frames (the
+// offscreen frames are not paced), and a loaded machine holds pty bytes back for seconds
+// (docs/devices.md "Faults").
+bool run_for(App& app, double seconds, const std::function<bool()>& done) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!done() && std::chrono::steady_clock::now() < end) {
+    auto more = app.frame();
+    if (!more) return false;
+  }
+  return done();
+}
+
 TEST(DeviceSwap, SimulatedThenReplayedThenHardwareWhileRunning) {
   DEIXIS_REQUIRE_PLUGIN("sim_device");
   DEIXIS_REQUIRE_PLUGIN("replay");
@@ -98,7 +112,7 @@ TEST(DeviceSwap, SimulatedThenReplayedThenHardwareWhileRunning) {
   bus.ids = {0, 1, 2, 3, 4};
   dx::test::ThreeSpaceEmulator emulator(bus);
   ASSERT_EQ(app.devices().replace(id, DeviceSpec{"threespace", "port=" + bus.link + " ids=0,1,2,3,4 sites=" + std::string(kSites)}, 0), id);
-  ASSERT_TRUE(run_until(app, 2000, [&] {
+  ASSERT_TRUE(run_for(app, 20.0, [&] {
     const auto s = app.devices().snapshot(0).front();
     return s.status == SlotStatus::Streaming && driving_device(app).rfind("threespace#", 0) == 0;
   })) << app.report(false).dump(2);

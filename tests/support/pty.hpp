@@ -20,6 +20,11 @@
 
 namespace dx::test {
 
+// How long a test waits for bytes through a pty when the wait only guards against a hang: on a
+// loaded 2-core VM every pty on the machine can stall for up to ~5 s at once (the kernel's flush
+// worker waits in the run queue, docs/devices.md "Faults"). A wait ends when the bytes arrive.
+inline constexpr int kPtyPatienceMs = 15000;
+
 class PseudoTerminal {
  public:
   // `link`: optional path of a symlink to the slave, replaced on replug().
