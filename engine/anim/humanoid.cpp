@@ -4,10 +4,12 @@
 #include <array>
 #include <cctype>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 namespace dx {
@@ -573,6 +575,38 @@ Result<HumanoidMapping> map_humanoid(const Skeleton& skeleton, const HumanoidOpt
     (required ? mapping.missing_required : mapping.missing_optional).emplace_back(role);
   }
   return mapping;
+}
+
+Skeleton role_named_skeleton(const Skeleton& skeleton, const HumanoidMapping& mapping) {
+  Skeleton out = skeleton;
+  std::map<int, std::string> role_of;
+  for (const auto& [role, joint] : mapping.roles) role_of[joint] = role;
+  std::vector<std::string> sided_role(out.size());  // nearest sided role at or above each joint
+  std::map<std::string, int> helpers;                // per sided role: joints named after it so far
+  for (size_t j = 0; j < out.size(); ++j) {
+    const int parent = out.parents[j];
+    if (parent >= 0) sided_role[j] = sided_role[size_t(parent)];
+    if (auto it = role_of.find(int(j)); it != role_of.end()) {
+      out.joint_names[j] = it->second;
+      sided_role[j] = humanoid_mirror_role(it->second) != it->second ? it->second : "";
+      continue;
+    }
+    if (!sided_role[j].empty()) out.joint_names[j] = fmt::format("{}_end{}", sided_role[j], ++helpers[sided_role[j]]);
+    else if (is_humanoid_role(out.joint_names[j])) out.joint_names[j] += "_unmapped";
+  }
+  return out;
+}
+
+Status check_names_keep_roles(const Skeleton& named, const HumanoidMapping& mapping, const std::string& who) {
+  auto by_names = map_humanoid(named);
+  if (!by_names) return make_error("{}: {}", who, by_names.error().message);
+  for (const auto& [role, joint] : mapping.roles)
+    if (by_names->joint(role) != joint)
+      return make_error("{}: role '{}' (joint {}) is not found again by name once renamed", who, role, joint);
+  for (const auto& [role, joint] : by_names->roles)
+    if (!mapping.joint(role))
+      return make_error("{}: joint '{}' would take the role '{}' by its name once renamed", who, named.joint_names[size_t(joint)], role);
+  return {};
 }
 
 }  // namespace dx

@@ -52,6 +52,19 @@ struct HumanoidMapping {
 
 Result<HumanoidMapping> map_humanoid(const Skeleton& skeleton, const HumanoidOptions& options = {});
 
+// `skeleton` with each role's joint named by its role, in the same joint order, so that every
+// name-based consumer (the pointer rig, the vest binding, mirroring) finds the roles `mapping`
+// gave (a VRM extension, a mapping file). A joint without a role below a sided role (a
+// fingertip, a helper) is named after that role, "leftIndexDistal_end1", numbered in joint
+// order: "end" keeps the name matcher from giving it a role, and the two sides' names pair for
+// mirroring whatever the file called them. Other joints keep their names (one that bears a
+// role's name gets "_unmapped").
+Skeleton role_named_skeleton(const Skeleton& skeleton, const HumanoidMapping& mapping);
+// The roles the name matcher finds on the renamed skeleton must be the ones given; a
+// mismatch would make the pointer rig or the blend use another joint than `mapping` says.
+// Errors start with `who`.
+Status check_names_keep_roles(const Skeleton& named, const HumanoidMapping& mapping, const std::string& who);
+
 // Every VRM 1.0 humanBone name, in the specification's order (55 roles).
 std::span<const std::string_view> humanoid_role_names();
 // The roles VRM 1.0 requires: hips, spine, head, and upper/lower leg, foot, upper/lower

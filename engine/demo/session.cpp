@@ -118,6 +118,11 @@ Result<std::unique_ptr<DemonstrationSession>> DemonstrationSession::open(const S
   if (!db) return db.error();
   std::unique_ptr<DemonstrationSession> session(
       new DemonstrationSession(options, skeleton, std::move(*rig), std::move(*db)));
+  if (options.stored_as) {
+    auto stored_rig = make_pointer_rig(*options.stored_as->skeleton, options.arm);
+    if (!stored_rig) return make_error("demonstration stored on skeleton '{}': {}", options.skeleton_name, stored_rig.error().message);
+    session->stored_rig_ = std::move(*stored_rig);
+  }
   if (Status s = session->reload_cluster_info(); !s) return s.error();
   SegmentationOptions segmentation;
   if (options.segmentation) {
@@ -166,6 +171,10 @@ void DemonstrationSession::on_segment(Segment segment) {
   record.end_s = segment.end_s - start_time_s_;
   record.accepted = segment.accepted;
   record.reason = segment.reason;
+  if (segment.accepted && !carry_to_stored_skeleton(segment)) {
+    record.accepted = false;
+    record.reason = segment.reason;
+  }
   if (!segment.accepted) {
     message_ = fmt::format("segment at {:.1f} s rejected: {}", record.start_s, segment.reason);
     records_.push_back(std::move(record));
@@ -182,6 +191,32 @@ void DemonstrationSession::on_segment(Segment segment) {
   const bool refine = options_.auto_action == AutoAction::Refine && example_count() > 0;
   auto done = store(refine ? Command::Refine : Command::Create, candidate_->end_s);
   if (!done) records_.back().reason = done.error().message;
+}
+
+// With a stored skeleton: the accepted segment's motion and stroke on it (stored_motion_,
+// stored_stroke_), or the segment rejected with the reason it could not be carried over.
+bool DemonstrationSession::carry_to_stored_skeleton(Segment& segment) {
+  if (!options_.stored_as) return true;
+  auto carried = options_.stored_as->convert(segment.motion);
+  if (!carried) {
+    segment.accepted = false;
+    segment.reason = fmt::format("cannot carry it onto the cluster's skeleton '{}': {}", options_.skeleton_name,
+                                 carried.error().message);
+    return false;
+  }
+  stored_motion_ = std::move(*carried);
+  stored_stroke_ = pointing_at(stored_skeleton(), *stored_rig_, stored_motion_, segment.stroke_time_s);
+  return true;
+}
+
+const Skeleton& DemonstrationSession::stored_skeleton() const {
+  return options_.stored_as ? *options_.stored_as->skeleton : *skeleton_;
+}
+const Motion& DemonstrationSession::stored_motion() const {
+  return options_.stored_as ? stored_motion_ : candidate_->motion;
+}
+const glm::vec3& DemonstrationSession::stored_direction() const {
+  return options_.stored_as ? stored_stroke_.direction : candidate_->stroke.direction;
 }
 
 std::optional<Alignment> DemonstrationSession::candidate_alignment() const {
@@ -272,8 +307,8 @@ Result<std::string> DemonstrationSession::create_example() {
   input.arm = options_.arm;
   input.name = next_example_name();
   input.skeleton_name = options_.skeleton_name;
-  input.skeleton = skeleton_;
-  input.motion = &candidate_->motion;
+  input.skeleton = &stored_skeleton();
+  input.motion = &stored_motion();
   input.stroke_time_s = candidate_->stroke_time_s;
   const bool new_cluster = !info_;
   auto added = db_.add_example(input);
@@ -291,11 +326,11 @@ Result<std::string> DemonstrationSession::create_example() {
 
 Result<std::string> DemonstrationSession::refine_nearest() {
   if (!candidate_) return make_error("no candidate: demonstrate a gesture first (A starts recording)");
-  const int nearest = nearest_example(candidate_->stroke.direction);
+  const int nearest = nearest_example(stored_direction());
   if (nearest < 0) return make_error("no example to refine in cluster '{}': create one first (Plus)", cluster_);
   const std::string name = info_->examples[size_t(nearest)].name;
-  const float gap = angle_deg(candidate_->stroke.direction, info_->examples[size_t(nearest)].stroke.direction);
-  auto refined = db_.refine_example(cluster_, name, *skeleton_, candidate_->motion, candidate_->stroke_time_s);
+  const float gap = angle_deg(stored_direction(), info_->examples[size_t(nearest)].stroke.direction);
+  auto refined = db_.refine_example(cluster_, name, stored_skeleton(), stored_motion(), candidate_->stroke_time_s);
   if (!refined) return database_failed("refine", refined.error().message);
   records_[candidate_record_].action = "refine";
   records_[candidate_record_].example = name;
@@ -308,7 +343,7 @@ Result<std::string> DemonstrationSession::refine_nearest() {
 
 Result<std::string> DemonstrationSession::replace_example() {
   if (!candidate_) return make_error("no candidate: demonstrate a gesture first (A starts recording)");
-  const int index = selected_ >= 0 ? selected_ : nearest_example(candidate_->stroke.direction);
+  const int index = selected_ >= 0 ? selected_ : nearest_example(stored_direction());
   if (index < 0) return make_error("no example to replace in cluster '{}': create one first (Plus)", cluster_);
   const std::string name = info_->examples[size_t(index)].name;
   ExampleInput input;
@@ -317,8 +352,8 @@ Result<std::string> DemonstrationSession::replace_example() {
   input.arm = options_.arm;
   input.name = name;
   input.skeleton_name = options_.skeleton_name;
-  input.skeleton = skeleton_;
-  input.motion = &candidate_->motion;
+  input.skeleton = &stored_skeleton();
+  input.motion = &stored_motion();
   input.stroke_time_s = candidate_->stroke_time_s;
   auto replaced = db_.replace_example(name, input);
   if (!replaced) return database_failed("replace", replaced.error().message);

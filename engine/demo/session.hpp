@@ -18,6 +18,7 @@
 // demonstration systems feed it, send its feedback to the remote (LEDs by state, a rumble per
 // stored change) and reload the synthesis when generation() moves.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -79,6 +80,15 @@ struct SegmentRecord {
   std::optional<Alignment> alignment;    // accepted segments, against the cluster as it was
 };
 
+// The cluster's skeleton when the stream is mapped onto another character: every accepted
+// segment is carried onto it (by humanoid roles; the app converts through motion.retarget)
+// before it is compared with the examples or stored. The candidate the UI plays stays on the
+// stream's skeleton.
+struct StoredSkeleton {
+  std::shared_ptr<const Skeleton> skeleton;
+  std::function<Result<Motion>(const Motion&)> convert;
+};
+
 struct SessionOptions {
   std::string db_path;                   // created when missing
   std::string cluster = "point";
@@ -92,6 +102,7 @@ struct SessionOptions {
   double delete_confirm_s = 3.0;         // the second Minus must come within this time
   bool record_at_start = false;          // recording from the first sample (headless --auto)
   std::optional<double> time_origin_s;   // stream time 0 of the records (default: the first sample)
+  std::optional<StoredSkeleton> stored_as;  // unset: the stream's skeleton is the cluster's
 };
 
 class DemonstrationSession {
@@ -153,6 +164,10 @@ class DemonstrationSession {
   Result<std::string> select_cluster(int step);
   Result<std::string> select_example(int step);
   int nearest_example(const glm::vec3& direction) const;
+  bool carry_to_stored_skeleton(Segment& segment);
+  const Skeleton& stored_skeleton() const;
+  const Motion& stored_motion() const;       // the candidate on the stored skeleton
+  const glm::vec3& stored_direction() const;  // its stroke direction there
   std::string next_example_name() const;
   void stored(const std::string& what);
   Error database_failed(std::string_view what, const std::string& why);
@@ -168,6 +183,9 @@ class DemonstrationSession {
   bool recording_ = false;
   bool error_ = false;
   std::optional<Segment> candidate_;
+  std::optional<PointerRig> stored_rig_;  // with options_.stored_as: the cluster skeleton's arm
+  Motion stored_motion_;                  // ... and the candidate carried onto it
+  PointingFrame stored_stroke_;
   size_t candidate_record_ = 0;   // its index in records_
   int selected_ = -1;
   std::optional<double> delete_armed_at_;

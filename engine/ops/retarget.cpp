@@ -19,53 +19,23 @@ bool near(const glm::quat& a, const glm::quat& b) { return std::fabs(glm::dot(a,
 
 // The roles of `skeleton`, or the error naming the first required one it lacks.
 Result<HumanoidMapping> required_roles(const Skeleton& skeleton, const HumanoidOptions& options, const std::string& who,
-                                       const std::string& cluster_name) {
+                                       const std::string& purpose) {
   auto mapping = map_humanoid(skeleton, options);
   if (!mapping) return make_error("{}: humanoid roles: {}", who, mapping.error().message);
   if (!mapping->missing_required.empty())
-    return make_error("{}: no joint has the humanoid role '{}', which retargeting cluster '{}' needs (roles come from "
+    return make_error("{}: no joint has the humanoid role '{}', which {} needs (roles come from "
                       "the VRM humanoid extension, the joint names or a mapping file; `deixis info` lists them)",
-                      who, mapping->missing_required.front(), cluster_name);
+                      who, mapping->missing_required.front(), purpose);
   return mapping;
 }
 
-// The character's skeleton with each role's joint named by its role. A joint without a role
-// below a sided role (a fingertip, a helper) is named after that role, "leftIndexDistal_end1",
-// numbered in joint order: "end" keeps the name matcher from giving it a role, and the two
-// sides' names pair for mirroring whatever the file called them. Other joints keep their names
-// (one that bears a role's name gets "_unmapped").
-Skeleton role_named_skeleton(const Skeleton& skeleton, const HumanoidMapping& mapping) {
-  Skeleton out = skeleton;
-  std::map<int, std::string> role_of;
-  for (const auto& [role, joint] : mapping.roles) role_of[joint] = role;
-  std::vector<std::string> sided_role(out.size());  // nearest sided role at or above each joint
-  std::map<std::string, int> helpers;                // per sided role: joints named after it so far
-  for (size_t j = 0; j < out.size(); ++j) {
-    const int parent = out.parents[j];
-    if (parent >= 0) sided_role[j] = sided_role[size_t(parent)];
-    if (auto it = role_of.find(int(j)); it != role_of.end()) {
-      out.joint_names[j] = it->second;
-      sided_role[j] = humanoid_mirror_role(it->second) != it->second ? it->second : "";
-      continue;
-    }
-    if (!sided_role[j].empty()) out.joint_names[j] = fmt::format("{}_end{}", sided_role[j], ++helpers[sided_role[j]]);
-    else if (is_humanoid_role(out.joint_names[j])) out.joint_names[j] += "_unmapped";
-  }
-  return out;
-}
-
-// The roles the name matcher finds on the renamed skeleton must be the ones given; a
-// mismatch would make the pointer rig or the blend use another joint than retargeting did.
-Status check_names_keep_roles(const Skeleton& named, const HumanoidMapping& mapping, const std::string& who) {
-  auto by_names = map_humanoid(named);
-  if (!by_names) return make_error("{}: {}", who, by_names.error().message);
-  for (const auto& [role, joint] : mapping.roles)
-    if (by_names->joint(role) != joint)
-      return make_error("{}: role '{}' (joint {}) is not found again by name once renamed", who, role, joint);
-  for (const auto& [role, joint] : by_names->roles)
-    if (!mapping.joint(role))
-      return make_error("{}: joint '{}' would take the role '{}' by its name once renamed", who, named.joint_names[size_t(joint)], role);
-  return {};
+// The character's skeleton named by its roles (role_named_skeleton), checked.
+Result<Skeleton> named_by_roles(const RetargetCharacter& character, const std::string& purpose) {
+  auto roles = required_roles(character.skeleton, character.humanoid, character.file, purpose);
+  if (!roles) return roles.error();
+  Skeleton named = role_named_skeleton(character.skeleton, *roles);
+  if (Status s = check_names_keep_roles(named, *roles, character.file); !s) return s.error();
+  return named;
 }
 
 std::vector<dx_retarget_role> shared_roles(const HumanoidMapping& source, const HumanoidMapping& target) {
@@ -166,39 +136,56 @@ Result<GestureCluster> retarget_cluster(const PluginHost& host, std::string_view
   out_report = {};
   if (same_skeleton(cluster.skeleton, character.skeleton)) return cluster;
   const auto start = std::chrono::steady_clock::now();
+  const std::string purpose = fmt::format("retargeting cluster '{}'", cluster.name);
   auto source_roles = required_roles(cluster.skeleton, {}, fmt::format("cluster '{}' (skeleton '{}')", cluster.name,
-                                                                       cluster.skeleton_name), cluster.name);
+                                                                       cluster.skeleton_name), purpose);
   if (!source_roles) return source_roles.error();
-  auto target_roles = required_roles(character.skeleton, character.humanoid, character.file, cluster.name);
+  auto named = named_by_roles(character, purpose);
+  if (!named) return named.error();
+  auto target_roles = map_humanoid(*named);  // the same roles, found by their names now
   if (!target_roles) return target_roles.error();
-  const Skeleton named = role_named_skeleton(character.skeleton, *target_roles);
-  if (Status s = check_names_keep_roles(named, *target_roles, character.file); !s) return s.error();
 
   std::vector<Motion> motions;
   for (const GestureExample& e : cluster.examples) motions.push_back(e.motion);
-  auto retargeted = invoke_retarget(host, command, cluster.skeleton, named, shared_roles(*source_roles, *target_roles),
+  auto retargeted = invoke_retarget(host, command, cluster.skeleton, *named, shared_roles(*source_roles, *target_roles),
                                     motions, out_report);
   if (!retargeted) return make_error("{}: retargeting cluster '{}': {}", character.file, cluster.name, retargeted.error().message);
 
   GestureCluster out = cluster;
-  out.skeleton = named;
+  out.skeleton = *named;
   out.skeleton_name = character.file;
   // A hand axis or tip offset set for the old skeleton's hand frame and units means nothing here.
   out.pointing.hand_axis = glm::vec3(0.0f);
   out.pointing.hand_tip_offset = -1.0f;
-  auto rig = make_pointer_rig(named, out.arm, out.pointing);
+  auto rig = make_pointer_rig(*named, out.arm, out.pointing);
   if (!rig) return make_error("{}: {}", character.file, rig.error().message);
   for (size_t i = 0; i < out.examples.size(); ++i) {
     GestureExample& e = out.examples[i];
-    e.skeleton = named;
+    e.skeleton = *named;
     e.motion = std::move((*retargeted)[i]);
     e.source = e.motion;  // the aligned motion stands for the source: synthesis reads only that
     e.source_stroke_time_s = out.stroke_time_s();
-    e.stroke = pointing_at(named, *rig, e.motion, out.stroke_time_s());
+    e.stroke = pointing_at(*named, *rig, e.motion, out.stroke_time_s());
   }
   out_report.retargeted = true;
   out_report.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+Result<std::vector<Motion>> retarget_motions(const PluginHost& host, std::string_view command,
+                                             const RetargetCharacter& from, const Skeleton& to,
+                                             const std::string& to_name, std::span<const Motion> motions) {
+  const std::string purpose = fmt::format("retargeting to '{}'", to_name);
+  auto source_roles = required_roles(from.skeleton, from.humanoid, from.file, purpose);
+  if (!source_roles) return source_roles.error();
+  auto target_roles = required_roles(to, {}, to_name, purpose);
+  if (!target_roles) return target_roles.error();
+  if (auto op = require_operation(host, command, "motion.retarget"); !op) return op.error();
+  if (motions.empty()) return std::vector<Motion>();
+  RetargetReport report;
+  auto carried = invoke_retarget(host, command, from.skeleton, to, shared_roles(*source_roles, *target_roles), motions, report);
+  if (!carried) return make_error("{}: retargeting to '{}': {}", from.file, to_name, carried.error().message);
+  return carried;
 }
 
 Result<const GestureCluster*> RetargetedClusters::get(const PluginHost& host, std::string_view command,

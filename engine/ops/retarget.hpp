@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -50,6 +51,14 @@ struct RetargetReport {
 // required humanoid role the character (or the cluster's skeleton) lacks.
 Result<GestureCluster> retarget_cluster(const PluginHost& host, std::string_view command, const GestureCluster& cluster,
                                         const RetargetCharacter& character, RetargetReport* report = nullptr);
+
+// Motions of `from` carried onto the skeleton `to` (named `to_name` in the errors) by the
+// humanoid roles they share, through motion.retarget: a demonstration on one character stored
+// on the cluster's skeleton. The roles (and the operation) are checked even when `motions` is
+// empty, so a caller can find out at once; errors name the file and the missing role.
+Result<std::vector<Motion>> retarget_motions(const PluginHost& host, std::string_view command,
+                                             const RetargetCharacter& from, const Skeleton& to,
+                                             const std::string& to_name, std::span<const Motion> motions);
 
 // Retargeted clusters kept per (cluster content, character file): a cluster reloaded
 // unchanged is not retargeted again.

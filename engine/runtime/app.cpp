@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "deixis/anim/humanoid.hpp"
 #include "deixis/render/image.hpp"
 #include "deixis/render/ui_panels.hpp"
 #include "deixis/runtime/devices_panel.hpp"
@@ -15,6 +16,26 @@
 #include "deixis/runtime/vest_panel.hpp"
 
 namespace dx::runtime {
+namespace {
+
+// A character whose VRM extension names its humanoid bones is seen by the runtime with each
+// role's joint named by the role (the joint order kept: poses and skinning are by index), so
+// the vest binding, the glove and the demonstration find the roles by name as on the trainer.
+// nullptr: the model's own joint names are what its roles are found by.
+std::unique_ptr<Skeleton> role_named_for_runtime(const Model& model) {
+  const HumanoidOptions humanoid = humanoid_options_from_extras(model.extras);
+  if (humanoid.vrm_extension_json.empty()) return nullptr;
+  auto mapping = map_humanoid(model.skeleton, humanoid);
+  if (!mapping || mapping->source.find("vrm") == std::string::npos) return nullptr;
+  Skeleton named = role_named_skeleton(model.skeleton, *mapping);
+  if (Status s = check_names_keep_roles(named, *mapping, "character"); !s) {
+    std::fprintf(stderr, "deixis: warning: %s; the vest binds by the file's joint names\n", s.message().c_str());
+    return nullptr;
+  }
+  return std::make_unique<Skeleton>(std::move(named));
+}
+
+}  // namespace
 
 struct App::Impl {
   Impl(const AppOptions& o, PluginHost& h)
@@ -58,6 +79,7 @@ struct App::Impl {
 
   AppOptions options;
   PluginHost& host;
+  std::vector<std::unique_ptr<Skeleton>> role_named_skeletons;  // the characters' (role_named_for_runtime)
   std::unique_ptr<Frontend> frontend;
   std::unique_ptr<render::Renderer> renderer;
   render::Stage stage;
@@ -148,7 +170,12 @@ Status App::Impl::build_world() {
     const Motion* motion = animation >= 0 ? &info.model.animations[size_t(animation)] : nullptr;
     if (motion && (motion->joint_count != info.model.skeleton.size() || motion->frame_count() == 0)) motion = nullptr;
     world.add(e, Name{"character"});
-    world.add(e, Character{draw.model, draw.transform, &info.model.skeleton, motion});
+    const Skeleton* skeleton = &info.model.skeleton;
+    if (auto named = role_named_for_runtime(info.model)) {
+      role_named_skeletons.push_back(std::move(named));
+      skeleton = role_named_skeletons.back().get();
+    }
+    world.add(e, Character{draw.model, draw.transform, skeleton, motion});
     world.add(e, CharacterPose{});
     world.add(e, AnimationPlayback{});
   }

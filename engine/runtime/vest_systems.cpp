@@ -359,7 +359,8 @@ void device_drive(ecs::World& world, const ecs::Tick&) {
     const std::vector<vest::SiteReading> readings = site_readings(world, drive);
     if (std::none_of(readings.begin(), readings.end(), [](const vest::SiteReading& r) { return r.valid; })) return;
     if (drive.rest_model.size() != skeleton.size()) {
-      drive.rest_model = vest::model_rotations(skeleton, Pose::rest(skeleton).local_rotations);
+      // The performer calibrates in a T-pose: an A-pose character's arms are turned to match.
+      drive.rest_model = vest::model_rotations(skeleton, vest::tpose_local_rotations(skeleton));
       drive.shares = vest::chain_shares(skeleton);
     }
     const bool calibrated = drive.state == DeviceDrive::State::Calibrated;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
 
 #include "deixis/anim/fk.hpp"
 #include "deixis/anim/humanoid.hpp"
@@ -97,6 +99,43 @@ std::vector<glm::quat> model_rotations(const Skeleton& skeleton, std::span<const
     model[j] = parent < 0 ? local[j] : model[size_t(parent)] * local[j];
   }
   return model;
+}
+
+namespace {
+
+// The first joint a role's bone points at (humanoid_bone_end_roles), if the skeleton maps one.
+std::optional<int> bone_end(const HumanoidMapping& mapping, std::string_view role) {
+  for (const std::string& end : humanoid_bone_end_roles(role))
+    if (auto joint = mapping.joint(end)) return joint;
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::vector<glm::quat> tpose_local_rotations(const Skeleton& skeleton) {
+  Pose pose = Pose::rest(skeleton);
+  auto mapping = map_humanoid(skeleton);
+  if (!mapping) return pose.local_rotations;
+  constexpr float kAlignedCos = 0.99999f;  // within 0.26 deg: already pointing sideways
+  for (const char* side : {"left", "right"}) {
+    const glm::vec3 sideways(std::string_view(side) == "left" ? 1.0f : -1.0f, 0.0f, 0.0f);
+    for (const char* bone : {"UpperArm", "LowerArm"}) {  // a hand's rest (fingers, palm) is anatomy: kept
+      const std::string role = std::string(side) + bone;
+      const auto joint = mapping->joint(role);
+      const auto end = bone_end(*mapping, role);
+      if (!joint || !end) continue;
+      const std::vector<glm::mat4> model = model_matrices(skeleton, pose);
+      const glm::vec3 along = glm::vec3(model[size_t(*end)][3]) - glm::vec3(model[size_t(*joint)][3]);
+      if (glm::length(along) < 1e-6f || glm::dot(glm::normalize(along), sideways) > kAlignedCos) continue;
+      // Turn the bone in model space, then express the turn in its parent's frame.
+      const glm::quat turn = rotation_between(glm::normalize(along), sideways);
+      const int parent = skeleton.parents[size_t(*joint)];
+      const glm::quat parent_model = parent < 0 ? glm::quat(1, 0, 0, 0) : glm::quat_cast(glm::mat3(model[size_t(parent)]));
+      glm::quat& local = pose.local_rotations[size_t(*joint)];
+      local = glm::normalize(glm::inverse(parent_model) * turn * parent_model * local);
+    }
+  }
+  return pose.local_rotations;
 }
 
 glm::quat yaw_of(const glm::quat& q) {

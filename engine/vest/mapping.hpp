@@ -112,6 +112,13 @@ struct MappingJob {
 
 // Model-space rotations of a pose (parents first).
 std::vector<glm::quat> model_rotations(const Skeleton& skeleton, std::span<const glm::quat> local);
+// The pose the performer calibrates in, on `skeleton`: its rest pose with each upper arm and
+// forearm (both sides, by humanoid role) turned to point straight out sideways, left +X and
+// right -X (the characters' convention: facing +Z); the hands keep their rest relative to the
+// forearm (their fingers' direction is anatomy, not pose). A T-posed performer
+// then maps onto the character's T-pose, also when its rest is an A-pose; a T-pose rest (the
+// trainer's) is returned as it is. Local rotations, parents first.
+std::vector<glm::quat> tpose_local_rotations(const Skeleton& skeleton);
 // The rotation about +Y that q's forward (+Z) points along, projected on the floor.
 glm::quat yaw_of(const glm::quat& q);
 // The share of its site's rotation an unsensed joint of this role takes: hips 1 (the pelvis

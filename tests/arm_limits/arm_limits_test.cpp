@@ -1,6 +1,6 @@
 // A character's arm limits: the format (deixis/asset/arm_limits.hpp), a scenario character's
 // `ik_limits`, `deixis point|run|render sequence --ik-limits FILE` reaching blend.inverse (ops::to_ik_limits,
-// BlendRequest::ik_limits), and `run --demonstrate --character` refused as bad usage.
+// BlendRequest::ik_limits), and `run --demonstrate --character` accepted.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -281,14 +281,13 @@ TEST(RenderSequenceIkLimits, ABadFileIsAnErrorNamingTheFileAndField) {
   EXPECT_TRUE(r.summary.is_null()) << "nothing is rendered with bad limits";
 }
 
-// The demonstration adds takes on the trainer's skeleton: another character is refused, not ignored.
-TEST(RunDemonstrate, CharacterIsAUsageError) {
-  auto run = test::run_deixis("run --offscreen --frames 1 --demonstrate --character content/characters/trainer.glb", true);
-  EXPECT_EQ(run.exit_code, 2) << run.output;
-  EXPECT_NE(run.output.find("--demonstrate --character content/characters/trainer.glb: a demonstration adds takes "
-                            "on the trainer's skeleton"),
-            std::string::npos)
-      << run.output;
+// --demonstrate takes --character (a take on another character is retargeted back to the
+// trainer's skeleton: tests/retarget); the trainer named explicitly is the trainer.
+TEST(RunDemonstrate, CharacterIsAccepted) {
+  auto run = test::run_deixis("run --offscreen --frames 1 --frames-dir - --demonstrate --db " +
+                              (fs::path(DEIXIS_TEST_BINARY_DIR) / "arm_limits_demonstrate.db").string() +
+                              " --character content/characters/trainer.glb", true);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
 }
 
 }  // namespace

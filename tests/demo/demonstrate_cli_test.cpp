@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "deixis/gesture/database.hpp"
+#include "support/bvh_clip.hpp"
 #include "support/command.hpp"
 #include "support/plugins.hpp"
 
@@ -76,19 +77,7 @@ class DemonstrateCli : public ::testing::Test {
     clip_duration_s_ = clip_duration();
   }
 
-  static double clip_duration() {
-    std::ifstream in(kDir / "clips" / (kClip + ".bvh"));
-    std::string word;
-    double frames = 0, frame_time = 0;
-    while (in >> word) {
-      if (word == "Frames:") in >> frames;
-      if (word == "Time:") {
-        in >> frame_time;
-        break;
-      }
-    }
-    return (frames - 1) * frame_time;
-  }
+  static double clip_duration() { return test::bvh_duration_s(kDir / "clips" / (kClip + ".bvh")); }
 
   void SetUp() override {
     DEIXIS_REQUIRE_PLUGIN("sim_device");

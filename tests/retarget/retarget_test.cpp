@@ -17,6 +17,7 @@
 #if __has_include("deixis/render/image.hpp")
 #include "deixis/render/image.hpp"
 #endif
+#include "support/bvh_clip.hpp"
 #include "support/command.hpp"
 #include "support/isolated_host.hpp"
 #include "support/plugins.hpp"
@@ -445,27 +446,61 @@ TEST(RetargetPoint, RunWithACharacterLackingARoleFailsNamingIt) {
   EXPECT_NE(run.output.find("'head'"), std::string::npos) << run.output;
 }
 
+// `run --demonstrate` in `scenario`: the simulated vest plays `clip` (looped) onto the stage's
+// character, A records, Plus stores loop 1's segment in a copy of the shipped database. The
+// example it created, as stored.
+GestureExample demonstrated(const fs::path& scenario, const fs::path& clip, const std::string& tag) {
+  const fs::path db = scratch("demonstrated_" + tag + ".db");
+  fs::remove(db);
+  fs::copy_file(std::string(DEIXIS_SOURCE_DIR) + "/content/gestures/default.db", db);
+  const double duration = test::bvh_duration_s(clip);
+  const double lead_s = 4.0 + 3.0;  // the vest's T-pose, then settling on the clip's first pose
+  const double plus_s = lead_s + 1.5 * duration, end_s = plus_s + 0.5;
+  const std::string vest = "--device \"sim_device motion=" + clip.string() +
+                           " clock=virtual loop=1 noise_deg=0.5 tpose_s=4 settle_s=3 buttons=0.8:a," +
+                           std::to_string(plus_s) + ":plus\"";
+  auto run = test::run_deixis("run --demonstrate --offscreen --clock virtual --input-hz 120 --frames " +
+                              std::to_string(int(end_s * 10)) + " --frames-dir - --size 96x72 --calibrate-at 0.5 --db " +
+                              db.string() + " " + vest + " --scenario " + scenario.string(), true);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  auto opened = GestureDatabase::open(db.string(), DbOpenMode::kReadOnly);
+  if (!opened) throw std::runtime_error(opened.error().message);
+  auto cluster = opened->load_cluster("point");
+  if (!cluster) throw std::runtime_error(cluster.error().message);
+  for (GestureExample& e : cluster->examples)
+    if (e.name == "demo_001") return std::move(e);
+  ADD_FAILURE() << tag << ": no example demo_001 was created\n" << run.output;
+  return {};
+}
+
+// A demonstration on another character (other proportions, an A-pose rest, other joint frames
+// and names) is retargeted back to the trainer's skeleton, the one the clusters are kept on,
+// and points where the same demonstration made on the trainer points.
+TEST(RetargetPoint, DemonstratingOnAnotherCharacterStoresTheTakeOnTheTrainersSkeleton) {
+  REQUIRE_RETARGET_PLUGINS();
+  DEIXIS_REQUIRE_PLUGIN("sim_device");
+  const fs::path clips = scratch("demonstrated_clips");
+  fs::remove_all(clips);
+  auto exported = test::run_deixis("db export --db " + std::string(DEIXIS_SOURCE_DIR) +
+                                   "/content/gestures/default.db --cluster point --format bvh --out " + clips.string(), true);
+  ASSERT_EQ(exported.exit_code, 0) << exported.output;
+  const fs::path clip = clips / "point_right_middle_far.bvh";
+  const GestureExample on_trainer =
+      demonstrated(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json", clip, "trainer");
+  const GestureExample on_other =
+      demonstrated(scenario_naming(other_body_vrm1("demonstrated_other.gltf"), "demonstrated_other.json"), clip, "other");
+  ASSERT_FALSE(on_trainer.name.empty());
+  ASSERT_FALSE(on_other.name.empty());
+  EXPECT_EQ(on_other.skeleton.joint_names, trainer().skeleton.joint_names);
+  EXPECT_EQ(on_other.skeleton.parents, trainer().skeleton.parents);
+  const float apart = angle_deg(on_other.stroke.direction, on_trainer.stroke.direction);
+  std::printf("stroke directions of the two demonstrations: %.4f deg apart\n", apart);
+  EXPECT_LT(apart, 5.0f);
+}
+
 // `render sequence` draws and points with the scenario's character, or --character instead: the
 // cluster is retargeted to the character drawn and the finger ray at the stroke reaches the
 // target (the summary's ray, from the retargeted skeleton); a character lacking a role fails.
-// A demonstration stores its takes as the trainer's: a scenario whose own character is another
-// one is refused (exit 1, naming it), as --demonstrate --character is; the trainer's is accepted.
-TEST(RetargetPoint, DemonstratingInAScenarioWithAnotherCharacterIsRefused) {
-  REQUIRE_RETARGET_PLUGINS();
-  const std::string other = other_body_vrm1("demonstrate_other.gltf");
-  const fs::path scenario_path = scenario_naming(other, "demonstrate_other.json");
-  const std::string run = "run --offscreen --frames 1 --frames-dir - --demonstrate --db " + scratch("demo.db").string() +
-                          " --device \"sim_device buttons=none\" --scenario ";
-  auto refused = test::run_deixis(run + scenario_path.string(), true);
-  EXPECT_EQ(refused.exit_code, 1) << refused.output;
-  EXPECT_NE(refused.output.find("the scenario's character " + (scenario_path.parent_path() / fs::path(other).filename()).string() +
-                                " is not the trainer"),
-            std::string::npos)
-      << refused.output;
-  auto accepted = test::run_deixis(run + std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json", true);
-  EXPECT_EQ(accepted.exit_code, 0) << accepted.output;
-}
-
 TEST(RetargetPoint, RenderSequenceRetargetsToTheScenariosCharacterOrCharacter) {
   REQUIRE_RETARGET_PLUGINS();
   const std::string named = other_body_vrm1("sequence_scenario.gltf"), flag = other_body_vrm1("sequence_flag.gltf");

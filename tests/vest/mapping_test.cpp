@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "deixis/anim/fk.hpp"
+#include "deixis/anim/humanoid.hpp"
+#include "deixis/asset/gltf_import.hpp"
 #include "deixis/core/quat.hpp"
 #include "deixis/vest/mapping.hpp"
 #include "ik/arm_fixtures.hpp"
@@ -275,6 +277,75 @@ TEST(VestMapping, MeanReadingsAverageEachSitesValidSamples) {
   EXPECT_LT(rotation_distance_deg(mean[0].sensor, glm::angleAxis(glm::radians(15.0f), axis)), 0.01f);
   EXPECT_FALSE(mean[1].valid);
   EXPECT_TRUE(mean_readings({}).empty());
+}
+
+}  // namespace
+
+namespace {
+
+// Each arm bone's direction (its joint to the joint it points at) in the pose `local`.
+std::vector<glm::vec3> arm_bone_directions(const dx::Skeleton& s, const std::vector<glm::quat>& local) {
+  dx::Pose pose = dx::Pose::rest(s);
+  pose.local_rotations = local;
+  const std::vector<glm::mat4> model = dx::model_matrices(s, pose);
+  auto mapping = dx::map_humanoid(s);
+  EXPECT_TRUE(mapping) << mapping.error().message;
+  std::vector<glm::vec3> out;
+  for (const auto& [from, to] : {std::pair{"leftUpperArm", "leftLowerArm"}, {"leftLowerArm", "leftHand"},
+                                 {"rightUpperArm", "rightLowerArm"}, {"rightLowerArm", "rightHand"}}) {  // not the hands: kept
+    const int a = *mapping->joint(from), b = *mapping->joint(to);
+    out.push_back(glm::normalize(glm::vec3(model[size_t(b)][3]) - glm::vec3(model[size_t(a)][3])));
+  }
+  return out;
+}
+
+// The upper arms and forearms of `turned` point out sideways (left +X, right -X); every other
+// joint, the hands included, keeps its rest rotation.
+void expect_t_pose(const Skeleton& s, const std::vector<glm::quat>& turned, const std::string& what) {
+  const std::vector<glm::vec3> bones = arm_bone_directions(s, turned);
+  for (size_t i = 0; i < bones.size(); ++i) {
+    const glm::vec3 sideways(i < 2 ? 1.0f : -1.0f, 0.0f, 0.0f);
+    EXPECT_GT(glm::dot(bones[i], sideways), std::cos(glm::radians(0.3f))) << what << ": arm bone " << i;
+  }
+  auto mapping = map_humanoid(s);
+  ASSERT_TRUE(mapping);
+  for (const char* role : {"hips", "spine", "chest", "neck", "head", "leftShoulder", "rightShoulder", "leftHand", "rightHand"}) {
+    const int j = *mapping->joint(role);
+    EXPECT_GT(std::fabs(glm::dot(turned[size_t(j)], s.rest_local[size_t(j)].rotation)), 1.0f - 1e-6f) << what << ": " << role;
+  }
+}
+
+// An A-pose character calibrates as a T-pose: tpose_local_rotations turns its arms out
+// sideways, whatever its joint frames; the other joints keep their rest.
+TEST(VestMapping, TPoseOfAnAPoseCharacterTurnsOnlyItsArmsOutSideways) {
+  for (bool random_frames : {false, true}) {
+    test::HumanoidSpec spec;
+    spec.random_rest = random_frames;
+    Skeleton s = test::make_humanoid(spec);
+    expect_t_pose(s, tpose_local_rotations(s), "T-pose rest");
+    // Arms 40 deg down, as an A-pose: each upper arm's rest turned about the model Z axis.
+    auto mapping = map_humanoid(s);
+    ASSERT_TRUE(mapping);
+    const std::vector<glm::quat> model = model_rotations(s, Pose::rest(s).local_rotations);
+    for (const auto& [role, deg] : {std::pair{"leftUpperArm", -40.0f}, {"rightUpperArm", 40.0f}}) {
+      const int j = *mapping->joint(role);
+      const glm::quat parent = model[size_t(s.parents[size_t(j)])];
+      s.rest_local[size_t(j)].rotation =
+          glm::inverse(parent) * glm::angleAxis(glm::radians(deg), glm::vec3(0, 0, 1)) * model[size_t(j)];
+    }
+    EXPECT_LT(arm_bone_directions(s, Pose::rest(s).local_rotations)[0].x, 0.8f) << "the arms are not down";
+    expect_t_pose(s, tpose_local_rotations(s), random_frames ? "A-pose, random joint frames" : "A-pose");
+  }
+}
+
+// The trainer's rest is its T-pose: the runtime's vest mapping of the trainer is what it was.
+TEST(VestMapping, TheTrainersTPoseIsItsRest) {
+  auto trainer = load_gltf(std::string(DEIXIS_SOURCE_DIR) + "/content/characters/trainer.glb");
+  ASSERT_TRUE(trainer) << trainer.error().message;
+  const Skeleton& s = trainer->skeleton;
+  const std::vector<glm::quat> turned = tpose_local_rotations(s);
+  for (size_t j = 0; j < s.size(); ++j)
+    EXPECT_GT(std::fabs(glm::dot(turned[j], s.rest_local[j].rotation)), 1.0f - 1e-6f) << s.joint_names[j];
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "deixis/asset/scenario.hpp"
 #include "deixis/app/sequence_player.hpp"
 #include "deixis/editor/editor_feature.hpp"
+#include "deixis/ops/retarget.hpp"
 #include "deixis/render/stage.hpp"
 #include "deixis/runtime/app.hpp"
 
@@ -77,14 +78,6 @@ struct RunJob {
     app.renderer.msaa = !no_msaa;
     app.vsync = !no_vsync;
     app.overlays = !sequence.empty();  // offscreen, --sequence's captions are drawn into the frames
-    // The demonstration maps the vest onto the stage's character and adds its takes to the
-    // cluster as the trainer's: takes on another skeleton would corrupt the cluster, and nothing
-    // retargets them back to the trainer yet (clusters retarget from it, to other characters).
-    if (demonstrate && !character.empty())
-      return make_error("--demonstrate --character {}: a demonstration adds takes on the trainer's skeleton to the "
-                        "cluster, and takes on another character cannot be retargeted back to it; demonstrate "
-                        "without --character (other characters then point with the cluster, retargeted)",
-                        character);
     if (clock != "real" && clock != "virtual") return make_error("--clock '{}': expected real or virtual", clock);
     app.virtual_time = clock == "virtual";
     if (!(stall_s > 0.0)) return make_error("--stall-timeout {}: expected seconds > 0", stall_s);
@@ -221,23 +214,39 @@ struct RunJob {
     choose_stage_character(options, app.stage.character_path, scenario ? &*scenario : nullptr);
   }
 
-  // The demonstration's takes are stored as the trainer's (see the --character check): a
-  // scenario whose own character is another one is refused for the same reason.
-  Status check_demonstrated_character() const {
+  // The demonstration maps the vest onto the stage's character and stores its takes as the
+  // trainer's, the skeleton the clusters are kept on: on another character each accepted
+  // segment is retargeted back to the trainer by humanoid roles (motion.retarget), as clusters
+  // are retargeted from it to point. Unset when the stage's character is the trainer.
+  // Unset when the stage's character is the trainer. The runtime names a VRM character's
+  // joints by their roles, so `stage` gives its roles by name.
+  Result<std::optional<demo::StoredSkeleton>> stored_on_trainer(const PluginHost& host, const Skeleton& stage) const {
     PointingOptions chosen;
     set_pointing_character(chosen);
-    if (chosen.character_path.empty()) return {};
-    std::error_code ec;
-    const auto trainer = std::filesystem::weakly_canonical(resolve_content_path("content/characters/trainer.glb"), ec);
-    if (std::filesystem::weakly_canonical(chosen.character_path, ec) == trainer) return {};
-    return make_error("--demonstrate: the scenario's character {} is not the trainer: a demonstration adds takes on "
-                      "the trainer's skeleton to the cluster; demonstrate in a scenario with the trainer",
-                      chosen.character_path);
+    if (chosen.character_path.empty()) return std::optional<demo::StoredSkeleton>();
+    auto trainer = ops::load_retarget_character(resolve_content_path("content/characters/trainer.glb"));
+    if (!trainer) return trainer.error();
+    if (ops::same_skeleton(trainer->skeleton, stage)) return std::optional<demo::StoredSkeleton>();
+    auto character = ops::load_retarget_character(chosen.character_path, chosen.humanoid_mapping);
+    if (!character) return character.error();
+    // Renamed by the runtime: the names are the roles; else the file's VRM data and mapping file.
+    if (character->skeleton.joint_names != stage.joint_names) character->humanoid = {};
+    character->skeleton = stage;
+    auto from = std::make_shared<const ops::RetargetCharacter>(std::move(*character));
+    auto to = std::make_shared<const Skeleton>(std::move(trainer->skeleton));
+    if (auto probe = ops::retarget_motions(host, "run", *from, *to, "trainer", {}); !probe) return probe.error();
+    demo::StoredSkeleton stored;
+    stored.skeleton = to;
+    stored.convert = [&host, from, to](const Motion& motion) -> Result<Motion> {
+      auto carried = ops::retarget_motions(host, "run", *from, *to, "trainer", std::span<const Motion>(&motion, 1));
+      if (!carried) return carried.error();
+      return std::move(carried->front());
+    };
+    return std::optional<demo::StoredSkeleton>(std::move(stored));
   }
 
   // The demonstration writes to --db; the shipped database is not written: a copy in out/ is.
   Result<std::unique_ptr<DemonstrationFeature>> make_demonstration(runtime::App& runtime_app) {
-    if (Status s = check_demonstrated_character(); !s) return s.error();
     auto action = demo::parse_auto_action(auto_action);
     if (!action) return action.error();
     if (db == "content/gestures/default.db") {
@@ -260,6 +269,9 @@ struct RunJob {
     options.cluster = cluster;
     options.auto_action = *action;
     options.skeleton_name = "trainer";
+    auto stored = stored_on_trainer(runtime_app.host(), *skeleton);
+    if (!stored) return make_error("--demonstrate: {}", stored.error().message);
+    options.stored_as = std::move(*stored);
     // Records count from now, in the devices' stream time (the world clock in virtual time).
     timespec now{};
     clock_gettime(CLOCK_MONOTONIC, &now);
