@@ -167,16 +167,9 @@ std::string elbow_limit_reason(const dx_operation_desc& op, dx_ik_arm_args args,
                                const dx_ik_limits* unlimited, const dx_ik_limits* character) {
   args.limits = unlimited;
   const dx_ik_arm_result free = invoke_ik_arm(op, args);
-  if (free.status == DX_IK_UNREACHABLE || std::fabs(free.elbow_flexion_deg - limited.elbow_flexion_deg) < 0.5f) return "";
-  const bool too_bent = free.elbow_flexion_deg > limited.elbow_flexion_deg;
-  const char* field = too_bent ? "elbow_flexion_max_deg" : "elbow_flexion_min_deg";
-  const float given = !character ? NAN : too_bent ? character->elbow_flexion_max_deg : character->elbow_flexion_min_deg;
-  // ik.arm widens the limits to hold the blend's own bend, so the bound reached may lie past the one given.
-  const std::string bound = std::isnan(given) ? fmt::format("{} of the humanoid table", field)
-                            : std::fabs(given - limited.elbow_flexion_deg) < 0.5f ? std::string(field)
-                                : fmt::format("{} {:g}, widened to the blend's own", field, given);
-  return fmt::format("elbow flexion limited to {:.0f} deg ({}), the goal needs {:.0f} deg", limited.elbow_flexion_deg, bound,
-                     free.elbow_flexion_deg);
+  if (free.status == DX_IK_UNREACHABLE) return "";
+  return dx::blend::elbow_limit_text(limited.elbow_flexion_deg, free.elbow_flexion_deg,
+                          character ? character->elbow_flexion_min_deg : NAN, character ? character->elbow_flexion_max_deg : NAN);
 }
 
 // "ik.arm" as an ArmIkSolver: the reference (blended) posture's swivel and elbow bend, the

@@ -609,4 +609,15 @@ Result<SolveResult> solve(const PreparedCluster& cluster, const glm::vec3& targe
   return result;
 }
 
+std::string elbow_limit_text(float limited_deg, float needed_deg, float given_min_deg, float given_max_deg) {
+  if (std::fabs(needed_deg - limited_deg) < 0.5f) return "";
+  const bool too_bent = needed_deg > limited_deg;
+  const char* field = too_bent ? "elbow_flexion_max_deg" : "elbow_flexion_min_deg";
+  const float given = too_bent ? given_max_deg : given_min_deg;
+  const std::string bound = std::isnan(given) ? fmt::format("{} of the humanoid table", field)
+                            : std::fabs(given - limited_deg) < 0.5f ? std::string(field)
+                                : fmt::format("{} {:g}, widened to the blend's own", field, given);
+  return fmt::format("elbow flexion limited to {:.0f} deg ({}), the goal needs {:.0f} deg", limited_deg, bound, needed_deg);
+}
+
 }  // namespace dx::blend

@@ -152,6 +152,15 @@ struct ArmIkOutcome {
 };
 using ArmIkSolver = std::function<ArmIkOutcome(const ArmIkRequest&)>;
 
+// ArmIkOutcome::limit's text, from the elbow bend a limited solve reached (`limited_deg`) and
+// the bend the same goal takes without limits (`needed_deg`): the bound it met is
+// elbow_flexion_max_deg when the goal needs more bend, elbow_flexion_min_deg when it needs
+// less; `given_min_deg` / `given_max_deg` are the character's limits, NaN for the humanoid
+// table. ik.arm widens the limits to hold the blend's own bend, so when the bound reached is
+// not the one given (by 0.5 deg or more) the text says so. "" when the bends differ by less
+// than 0.5 deg: no limit to blame.
+std::string elbow_limit_text(float limited_deg, float needed_deg, float given_min_deg, float given_max_deg);
+
 // The library has no arm IK of its own: the solver is the ik plugin's "ik.arm" (the plugin
 // module wraps the operation; tests wrap deixis_ik). Without one, solve() is an error.
 inline constexpr const char* kNoIkSolver =
