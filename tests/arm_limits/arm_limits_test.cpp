@@ -20,7 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) { return test::temp_path("deixis_arm_limits_test_", name); }
+// Per test: ctest runs the tests that share helpers (run_status, render_sequence) at once.
+fs::path scratch(const std::string& name) { return test::test_temp_path("deixis_arm_limits_test_", name); }
 
 std::string write_file(const std::string& name, const std::string& text) {
   const fs::path path = scratch(name);
