@@ -45,10 +45,13 @@ constexpr auto kAnswerTimeout = std::chrono::milliseconds(1000);
 // (or whose first query was lost) answers within this, not after the next reset.
 constexpr auto kQueryRepeat = std::chrono::milliseconds(200);
 // Data lengths accepted in each phase: the firmware version while syncing; the acknowledgement
-// of the header-framed 0x55 and quaternions until the first sample; then quaternions only.
+// of the header-framed 0x55 and quaternions until the first sample; then quaternions. A slow
+// unit answers every 0xDF that kQueryRepeat sent, so answers to the repeats can arrive after
+// the first was accepted: firmware-length packets are framed (and ignored, as acknowledgements
+// are) while streaming too, rather than counted as damaged.
 constexpr uint8_t kSyncLengths[] = {kFirmwareVersionLength};
-constexpr uint8_t kStartLengths[] = {0, kQuaternionLength};
-constexpr uint8_t kStreamLengths[] = {kQuaternionLength};
+constexpr uint8_t kStartLengths[] = {0, kFirmwareVersionLength, kQuaternionLength};
+constexpr uint8_t kStreamLengths[] = {kFirmwareVersionLength, kQuaternionLength};
 
 struct Settings {
   std::string port;
@@ -315,7 +318,7 @@ class ThreeSpace final : public kit::Device {
   }
 
   void handle(const Packet& packet, uint64_t received_ns, std::vector<dx_sample>& batch) {
-    if (packet.length != kQuaternionLength) return;  // acknowledgements of header-framed commands
+    if (packet.length != kQuaternionLength) return;  // acknowledgements, late firmware answers
     const size_t unit = unit_of(packet);
     dx_sample sample = kit::make_sample(static_cast<uint32_t>(unit), DX_CHANNEL_ORIENTATION, received_ns);
     if (packet.header.failed || !decode_quaternion(packet.bytes(), sample.data.orientation)) {

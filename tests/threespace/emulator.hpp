@@ -37,6 +37,7 @@ class ThreeSpaceEmulator {
     std::vector<uint8_t> ids;           // logical ids behind a dongle; empty: one wired unit
     std::string firmware = "25Apr2013A00";  // the 12-byte answer to 0xDF (a 2.x build date)
     bool answer_version = true;
+    int version_delay_ms = 0;           // a slow unit: each answer to 0xDF leaves this much later
   };
 
   // One command as the emulator decoded it (start byte, logical id or -1, command, parameters).
@@ -193,6 +194,7 @@ class ThreeSpaceEmulator {
       }
       poll_input(wait_ms);
       std::lock_guard lock(mutex_);
+      if (pty_.plugged()) write_delayed(monotonic_us());
       if (pty_.plugged()) stream_due(monotonic_us());
     }
   }
@@ -301,10 +303,23 @@ class ThreeSpaceEmulator {
       default: break;
     }
     if (silent_ || (logical() && unit == nullptr && r.id >= 0)) return;
+    if (r.command == 0xDF && options_.version_delay_ms > 0) {
+      const uint64_t due = monotonic_us() + uint64_t(options_.version_delay_ms) * 1000;
+      delayed_.push_back({due, header ? response(unit != nullptr ? unit->id : 0, due, answer) : answer});
+      return;
+    }
     if (header) {
       write(response(unit != nullptr ? unit->id : 0, monotonic_us(), answer));
     } else if (!answer.empty()) {
       write(answer);
+    }
+  }
+
+  // Mutex held: the delayed answers whose time has come, oldest first.
+  void write_delayed(uint64_t now_us) {
+    while (!delayed_.empty() && delayed_.front().first <= now_us) {
+      write(delayed_.front().second);
+      delayed_.erase(delayed_.begin());
     }
   }
 
@@ -394,6 +409,7 @@ class ThreeSpaceEmulator {
   PseudoTerminal pty_;
   mutable std::mutex mutex_;
   std::vector<Unit> units_;
+  std::vector<std::pair<uint64_t, std::vector<uint8_t>>> delayed_;  // (due us, bytes): version_delay_ms
   std::vector<uint8_t> input_;
   std::vector<uint8_t> raw_input_;
   std::vector<Received> received_;

@@ -113,6 +113,24 @@ TEST(ThreeSpace, OneWiredUnitSyncsThenStreamsTaredQuaternions) {
   for (size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(raw[i], expected[i]) << "command " << i;
 }
 
+// A unit that answers 0xDF 450 ms late gets the query again at 200 and 400 ms and answers every
+// one: the answers to the repeats arrive while it streams, and are no damaged packets.
+TEST(ThreeSpace, LateAnswersToARepeatedFirmwareQueryAreNotErrors) {
+  DEIXIS_REQUIRE_PLUGIN("threespace");
+  ThreeSpaceEmulator::Options options{link_path("slow")};
+  options.version_delay_ms = 450;
+  ThreeSpaceEmulator emulator(options);
+  Host h;
+  auto device = h.host.open_device("threespace", "port=" + emulator.port());
+  ASSERT_TRUE(device) << device.error().message;
+  const auto samples = read_samples(*device, 120, 5000);
+  ASSERT_GE(samples.size(), 120u);
+  size_t queries = 0;
+  for (const auto& r : emulator.received()) queries += r.command == 0xDF ? 1 : 0;
+  EXPECT_GE(queries, 2u) << "the driver did not repeat the query: the test shows nothing";
+  EXPECT_EQ(stat(*device, "errors"), 0u) << queries << " queries, all answered";
+}
+
 TEST(ThreeSpace, FiveLogicalIdsOnOneDongleStreamOnFiveChannels) {
   DEIXIS_REQUIRE_PLUGIN("threespace");
   ThreeSpaceEmulator emulator({link_path("five"), {0, 1, 2, 3, 4}});
