@@ -138,8 +138,11 @@ Result<Stage> load_stage(Renderer& renderer, const StageOptions& options) {
     auto scenario = load_scenario(options.scenario_path);
     if (!scenario) return scenario.error();
     if (Status s = add_scenario(renderer, *scenario, stage); !s) return s.error();
-    if (character_path.empty() && !scenario->character.model.empty())
+    if (character_path.empty() && !scenario->character.model.empty()) {
       character_path = scenario->resolve(scenario->character.model);
+      if (!scenario->character.humanoid_mapping.empty())
+        stage.character_mapping = scenario->resolve(scenario->character.humanoid_mapping);
+    }
     character_transform = scenario->character.transform.matrix();
   }
   if (character_path.empty()) return make_error("no character: give --character FILE or a scenario with one");

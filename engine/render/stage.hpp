@@ -30,6 +30,9 @@ struct Stage {
   std::vector<NamedCamera> cameras;        // scenario cameras; never empty after load_stage
   std::vector<std::string> warnings;       // fallbacks taken while loading
   std::string scenario_name;
+  // The scenario character's humanoid mapping file (resolved), "" for none or when
+  // StageOptions::character_path chose the character: how the runtime finds its roles.
+  std::string character_mapping;
 
   // Plays the character's default animation (see animate()) at `time_s`.
   void update(const Renderer& renderer, double time_s);

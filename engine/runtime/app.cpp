@@ -18,15 +18,20 @@
 namespace dx::runtime {
 namespace {
 
-// A character whose VRM extension names its humanoid bones is seen by the runtime with each
-// role's joint named by the role (the joint order kept: poses and skinning are by index), so
-// the vest binding, the glove and the demonstration find the roles by name as on the trainer.
-// nullptr: the model's own joint names are what its roles are found by.
-std::unique_ptr<Skeleton> role_named_for_runtime(const Model& model) {
-  const HumanoidOptions humanoid = humanoid_options_from_extras(model.extras);
-  if (humanoid.vrm_extension_json.empty()) return nullptr;
+// A character whose roles come from its VRM extension or a humanoid mapping file is seen by
+// the runtime with each role's joint named by the role (the joint order kept: poses and
+// skinning are by index), so the vest binding, the glove and the demonstration find the roles
+// by name as on the trainer. nullptr: the model's own joint names are what its roles are found by.
+std::unique_ptr<Skeleton> role_named_for_runtime(const Model& model, const std::string& mapping_file) {
+  HumanoidOptions humanoid = humanoid_options_from_extras(model.extras);
+  humanoid.mapping_file = mapping_file;
+  if (humanoid.vrm_extension_json.empty() && mapping_file.empty()) return nullptr;
   auto mapping = map_humanoid(model.skeleton, humanoid);
-  if (!mapping || mapping->source.find("vrm") == std::string::npos) return nullptr;
+  if (!mapping) {
+    std::fprintf(stderr, "deixis: warning: %s; the vest binds by the file's joint names\n", mapping.error().message.c_str());
+    return nullptr;
+  }
+  if (mapping->source == "names") return nullptr;
   Skeleton named = role_named_skeleton(model.skeleton, *mapping);
   if (Status s = check_names_keep_roles(named, *mapping, "character"); !s) {
     std::fprintf(stderr, "deixis: warning: %s; the vest binds by the file's joint names\n", s.message().c_str());
@@ -171,7 +176,7 @@ Status App::Impl::build_world() {
     if (motion && (motion->joint_count != info.model.skeleton.size() || motion->frame_count() == 0)) motion = nullptr;
     world.add(e, Name{"character"});
     const Skeleton* skeleton = &info.model.skeleton;
-    if (auto named = role_named_for_runtime(info.model)) {
+    if (auto named = role_named_for_runtime(info.model, stage.character_mapping)) {
       role_named_skeletons.push_back(std::move(named));
       skeleton = role_named_skeletons.back().get();
     }

@@ -489,13 +489,34 @@ TEST(RetargetPoint, DemonstratingOnAnotherCharacterStoresTheTakeOnTheTrainersSke
       demonstrated(std::string(DEIXIS_SOURCE_DIR) + "/content/scenarios/default.json", clip, "trainer");
   const GestureExample on_other =
       demonstrated(scenario_naming(other_body_vrm1("demonstrated_other.gltf"), "demonstrated_other.json"), clip, "other");
+  // Roles from a mapping file instead: anonymous names, no VRM data, an A-pose.
+  Skeleton mapped = trainer().skeleton;
+  test::a_pose(mapped);
+  const Skeleton posed = mapped;
+  const Model meshes = test::with_meshes(trainer(), posed, mapped);
+  nlohmann::json mapping;
+  for (const auto& [role, joint] : test::anonymise(mapped)) mapping[role] = mapped.joint_names[size_t(joint)];
+  const std::string mapped_file = test::write_character(scratch("demonstrated_mapped.gltf"), mapped, &meshes,
+                                                        [](nlohmann::json&) {});
+  std::ofstream(scratch("demonstrated_mapped_roles.json")) << mapping.dump(2);
+  fs::path mapped_scenario = scenario_naming(mapped_file, "demonstrated_mapped.json");
+  {
+    std::ifstream in(mapped_scenario);
+    nlohmann::json scenario = nlohmann::json::parse(in);
+    in.close();
+    scenario["character"]["humanoid_mapping"] = "demonstrated_mapped_roles.json";
+    std::ofstream(mapped_scenario) << scenario.dump(2);
+  }
+  const GestureExample on_mapped = demonstrated(mapped_scenario, clip, "mapped");
   ASSERT_FALSE(on_trainer.name.empty());
-  ASSERT_FALSE(on_other.name.empty());
-  EXPECT_EQ(on_other.skeleton.joint_names, trainer().skeleton.joint_names);
-  EXPECT_EQ(on_other.skeleton.parents, trainer().skeleton.parents);
-  const float apart = angle_deg(on_other.stroke.direction, on_trainer.stroke.direction);
-  std::printf("stroke directions of the two demonstrations: %.4f deg apart\n", apart);
-  EXPECT_LT(apart, 5.0f);
+  for (const GestureExample* e : {&on_other, &on_mapped}) {
+    ASSERT_FALSE(e->name.empty());
+    EXPECT_EQ(e->skeleton.joint_names, trainer().skeleton.joint_names);
+    EXPECT_EQ(e->skeleton.parents, trainer().skeleton.parents);
+    const float apart = angle_deg(e->stroke.direction, on_trainer.stroke.direction);
+    std::printf("stroke direction %.4f deg from the trainer's demonstration\n", apart);
+    EXPECT_LT(apart, 5.0f) << (e == &on_other ? "VRM 1.0 character" : "mapping-file character");
+  }
 }
 
 // `render sequence` draws and points with the scenario's character, or --character instead: the
