@@ -217,9 +217,9 @@ struct RunJob {
   // The demonstration maps the vest onto the stage's character and stores its takes as the
   // trainer's, the skeleton the clusters are kept on: on another character each accepted
   // segment is retargeted back to the trainer by humanoid roles (motion.retarget), as clusters
-  // are retargeted from it to point. Unset when the stage's character is the trainer.
-  // Unset when the stage's character is the trainer. The runtime names a VRM character's
-  // joints by their roles, so `stage` gives its roles by name.
+  // are retargeted from it to point. Unset when the stage's character is the trainer. The
+  // runtime names a character's joints by their roles when a VRM extension or a mapping file
+  // gives them (App::build_world), so `stage` then gives its roles by name.
   Result<std::optional<demo::StoredSkeleton>> stored_on_trainer(const PluginHost& host, const Skeleton& stage) const {
     PointingOptions chosen;
     set_pointing_character(chosen);
