@@ -133,6 +133,7 @@ ObjectDraw object_draw(const ScenarioObject& o, ModelId mesh_model, const Render
 Result<Stage> load_stage(Renderer& renderer, const StageOptions& options) {
   Stage stage;
   std::string character_path = options.character_path;
+  if (!character_path.empty()) stage.character_mapping = options.character_mapping;
   glm::mat4 character_transform(1.0f);
   if (!options.scenario_path.empty()) {
     auto scenario = load_scenario(options.scenario_path);

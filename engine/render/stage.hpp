@@ -23,6 +23,7 @@ struct NamedCamera {
 struct StageOptions {
   std::string scenario_path;   // empty: no scenario (character alone on the ground)
   std::string character_path;  // empty: the scenario's character
+  std::string character_mapping;  // with character_path: its humanoid mapping file, "" for none
 };
 
 struct Stage {
@@ -30,8 +31,9 @@ struct Stage {
   std::vector<NamedCamera> cameras;        // scenario cameras; never empty after load_stage
   std::vector<std::string> warnings;       // fallbacks taken while loading
   std::string scenario_name;
-  // The scenario character's humanoid mapping file (resolved), "" for none or when
-  // StageOptions::character_path chose the character: how the runtime finds its roles.
+  // The character's humanoid mapping file: the scenario character's (resolved), or
+  // StageOptions::character_mapping with character_path; "" for none. How the runtime finds
+  // its roles.
   std::string character_mapping;
 
   // Plays the character's default animation (see animate()) at `time_s`.

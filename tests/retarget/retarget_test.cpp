@@ -446,6 +446,51 @@ TEST(RetargetPoint, RunWithACharacterLackingARoleFailsNamingIt) {
   EXPECT_NE(run.output.find("'head'"), std::string::npos) << run.output;
 }
 
+// A character whose roles only a mapping file gives: the trainer in an A-pose with anonymous
+// joint names and no VRM data, as scratch()/`stem`.gltf, and its mapping file (role -> joint
+// name) as scratch()/`stem`_roles.json.
+struct MappedCharacter {
+  std::string file, mapping;
+};
+MappedCharacter mapped_character(const std::string& stem) {
+  Skeleton s = trainer().skeleton;
+  test::a_pose(s);
+  const Skeleton posed = s;
+  const Model meshes = test::with_meshes(trainer(), posed, s);
+  nlohmann::json roles;
+  for (const auto& [role, joint] : test::anonymise(s)) roles[role] = s.joint_names[size_t(joint)];
+  MappedCharacter out;
+  out.file = test::write_character(scratch(stem + ".gltf"), s, &meshes, [](nlohmann::json&) {});
+  out.mapping = scratch(stem + "_roles.json").string();
+  std::ofstream(out.mapping) << roles.dump(2);
+  return out;
+}
+
+// `run --character FILE --mapping FILE`: the roles come from the mapping file, the cluster is
+// retargeted to the character and it points; without --mapping the missing role is named, and
+// --mapping without --character is bad usage.
+TEST(RetargetPoint, RunWithAMappingFileRetargetsToTheCharacter) {
+  REQUIRE_RETARGET_PLUGINS();
+  const MappedCharacter mapped = mapped_character("run_mapped");
+  const fs::path report = scratch("run_mapped_report.json");
+  fs::remove(report);
+  const std::string run = "run --offscreen --size 96x72 --frames 2 --frames-dir - --select valve_wheel --character " +
+                          mapped.file;
+  auto pointed = test::run_deixis(run + " --mapping " + mapped.mapping + " --report " + report.string(), true);
+  ASSERT_EQ(pointed.exit_code, 0) << pointed.output;
+  std::ifstream report_in(report);
+  const nlohmann::json json = nlohmann::json::parse(report_in, nullptr, false);
+  ASSERT_FALSE(json.is_discarded()) << pointed.output;
+  EXPECT_EQ(json["status"], "ok") << json.dump(2);
+  EXPECT_TRUE(json["character"]["retargeted"].get<bool>()) << json.dump(2);
+  auto unmapped = test::run_deixis(run, true);
+  EXPECT_EQ(unmapped.exit_code, 1) << unmapped.output;
+  EXPECT_NE(unmapped.output.find("no joint has the humanoid role"), std::string::npos) << unmapped.output;
+  auto alone = test::run_deixis("run --offscreen --frames 1 --frames-dir - --mapping " + mapped.mapping, true);
+  EXPECT_EQ(alone.exit_code, 2) << alone.output;
+  EXPECT_NE(alone.output.find("it needs --character"), std::string::npos) << alone.output;
+}
+
 // `run --demonstrate` in `scenario`: the simulated vest plays `clip` (looped) onto the stage's
 // character, A records, Plus stores loop 1's segment in a copy of the shipped database. The
 // example it created, as stored.
@@ -490,21 +535,13 @@ TEST(RetargetPoint, DemonstratingOnAnotherCharacterStoresTheTakeOnTheTrainersSke
   const GestureExample on_other =
       demonstrated(scenario_naming(other_body_vrm1("demonstrated_other.gltf"), "demonstrated_other.json"), clip, "other");
   // Roles from a mapping file instead: anonymous names, no VRM data, an A-pose.
-  Skeleton mapped = trainer().skeleton;
-  test::a_pose(mapped);
-  const Skeleton posed = mapped;
-  const Model meshes = test::with_meshes(trainer(), posed, mapped);
-  nlohmann::json mapping;
-  for (const auto& [role, joint] : test::anonymise(mapped)) mapping[role] = mapped.joint_names[size_t(joint)];
-  const std::string mapped_file = test::write_character(scratch("demonstrated_mapped.gltf"), mapped, &meshes,
-                                                        [](nlohmann::json&) {});
-  std::ofstream(scratch("demonstrated_mapped_roles.json")) << mapping.dump(2);
-  fs::path mapped_scenario = scenario_naming(mapped_file, "demonstrated_mapped.json");
+  const MappedCharacter mapped = mapped_character("demonstrated_mapped");
+  fs::path mapped_scenario = scenario_naming(mapped.file, "demonstrated_mapped.json");
   {
     std::ifstream in(mapped_scenario);
     nlohmann::json scenario = nlohmann::json::parse(in);
     in.close();
-    scenario["character"]["humanoid_mapping"] = "demonstrated_mapped_roles.json";
+    scenario["character"]["humanoid_mapping"] = fs::path(mapped.mapping).filename().string();
     std::ofstream(mapped_scenario) << scenario.dump(2);
   }
   const GestureExample on_mapped = demonstrated(mapped_scenario, clip, "mapped");

@@ -48,6 +48,7 @@ struct RunJob {
   bool no_vsync = false;
   bool no_msaa = false;
   bool validation = false;
+  std::string mapping;  // --mapping, with --character
   std::string db = "content/gestures/default.db";
   std::string vest = "content/vests/paper.json";
   std::string cluster = "point";
@@ -87,6 +88,8 @@ struct RunJob {
         !character.empty() && scenario == "content/scenarios/default.json" && !std::filesystem::exists(scenario_path);
     app.stage.scenario_path = (scenario == "none" || bare_character) ? "" : scenario_path;
     app.stage.character_path = character.empty() ? "" : resolve_content_path(character);
+    if (!mapping.empty() && character.empty()) return make_error("--mapping {}: it needs --character", mapping);
+    app.stage.character_mapping = mapping;
     app.vest_file = vest == "none" ? "" : resolve_content_path(vest);
     for (const std::string& text : devices) {
       auto spec = DeviceSpec::parse(text);
@@ -212,6 +215,7 @@ struct RunJob {
     if (app.stage.character_path.empty() && !app.stage.scenario_path.empty())
       if (auto loaded = load_scenario(app.stage.scenario_path)) scenario = std::move(*loaded);  // else the stage said why
     choose_stage_character(options, app.stage.character_path, scenario ? &*scenario : nullptr);
+    if (!app.stage.character_path.empty()) options.humanoid_mapping = app.stage.character_mapping;  // --mapping
   }
 
   // The demonstration maps the vest onto the stage's character and stores its takes as the
@@ -357,6 +361,8 @@ void add_device_options(CLI::App* command, RunJob& job) {
 void add_view_options(CLI::App* command, RunJob& job) {
   command->add_option("--scenario", job.scenario, "Scenario file ('none': the character alone)")->capture_default_str();
   command->add_option("--character", job.character, "Character glTF/GLB (default: the scenario's)");
+  command->add_option("--mapping", job.mapping,
+                      "With --character: its humanoid mapping file (role -> joint name, as `deixis info --mapping`)");
   command->add_option("--size", job.size, "Window size WIDTHxHEIGHT")->capture_default_str();
   command->add_option("--frames", job.app.frames, "Stop after N frames (0: until closed; offscreen 30)");
   command->add_flag("--offscreen", job.app.offscreen, "Never open a window: render offscreen");
