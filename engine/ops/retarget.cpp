@@ -29,15 +29,6 @@ Result<HumanoidMapping> required_roles(const Skeleton& skeleton, const HumanoidO
   return mapping;
 }
 
-// The character's skeleton named by its roles (role_named_skeleton), checked.
-Result<Skeleton> named_by_roles(const RetargetCharacter& character, const std::string& purpose) {
-  auto roles = required_roles(character.skeleton, character.humanoid, character.file, purpose);
-  if (!roles) return roles.error();
-  Skeleton named = role_named_skeleton(character.skeleton, *roles);
-  if (Status s = check_names_keep_roles(named, *roles, character.file); !s) return s.error();
-  return named;
-}
-
 std::vector<dx_retarget_role> shared_roles(const HumanoidMapping& source, const HumanoidMapping& target) {
   std::vector<dx_retarget_role> roles;
   for (std::string_view role : humanoid_role_names()) {  // static names: the views outlive the call
@@ -140,32 +131,32 @@ Result<GestureCluster> retarget_cluster(const PluginHost& host, std::string_view
   auto source_roles = required_roles(cluster.skeleton, {}, fmt::format("cluster '{}' (skeleton '{}')", cluster.name,
                                                                        cluster.skeleton_name), purpose);
   if (!source_roles) return source_roles.error();
-  auto named = named_by_roles(character, purpose);
-  if (!named) return named.error();
-  auto target_roles = map_humanoid(*named);  // the same roles, found by their names now
+  auto target_roles = required_roles(character.skeleton, character.humanoid, character.file, purpose);
   if (!target_roles) return target_roles.error();
+  const Skeleton named = role_named_skeleton(character.skeleton, *target_roles);
+  if (Status s = check_names_keep_roles(named, *target_roles, character.file); !s) return s.error();
 
   std::vector<Motion> motions;
   for (const GestureExample& e : cluster.examples) motions.push_back(e.motion);
-  auto retargeted = invoke_retarget(host, command, cluster.skeleton, *named, shared_roles(*source_roles, *target_roles),
+  auto retargeted = invoke_retarget(host, command, cluster.skeleton, named, shared_roles(*source_roles, *target_roles),
                                     motions, out_report);
   if (!retargeted) return make_error("{}: retargeting cluster '{}': {}", character.file, cluster.name, retargeted.error().message);
 
   GestureCluster out = cluster;
-  out.skeleton = *named;
+  out.skeleton = named;
   out.skeleton_name = character.file;
   // A hand axis or tip offset set for the old skeleton's hand frame and units means nothing here.
   out.pointing.hand_axis = glm::vec3(0.0f);
   out.pointing.hand_tip_offset = -1.0f;
-  auto rig = make_pointer_rig(*named, out.arm, out.pointing);
+  auto rig = make_pointer_rig(named, out.arm, out.pointing);
   if (!rig) return make_error("{}: {}", character.file, rig.error().message);
   for (size_t i = 0; i < out.examples.size(); ++i) {
     GestureExample& e = out.examples[i];
-    e.skeleton = *named;
+    e.skeleton = named;
     e.motion = std::move((*retargeted)[i]);
     e.source = e.motion;  // the aligned motion stands for the source: synthesis reads only that
     e.source_stroke_time_s = out.stroke_time_s();
-    e.stroke = pointing_at(*named, *rig, e.motion, out.stroke_time_s());
+    e.stroke = pointing_at(named, *rig, e.motion, out.stroke_time_s());
   }
   out_report.retargeted = true;
   out_report.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
